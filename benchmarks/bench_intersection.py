@@ -12,8 +12,8 @@ OpenCV's time.
 import argparse
 
 import numpy as np
-
 from common import lecture_points, median_time
+
 from photolib.dlt import dlt_from_orientation, dlt_intersection
 from photolib.intersection import collinearity_intersection
 
@@ -37,9 +37,12 @@ def run(points=1_000_000, repeat=5):
         ("photolib DLT intersection (lecture's system)", t_dlt, r_dlt.ground),
         ("photolib collinearity LSQ (converged, sigma0, covariance)", t_col, r_col.ground),
     ]
-    lines = [f"{points} two-view points, 2 um image noise; medians of {repeat} runs", "",
-             "| method | time (s) | points/s | time / OpenCV | RMS error vs truth (mm) | max diff vs OpenCV (mm) |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        f"{points} two-view points, 2 um image noise; medians of {repeat} runs",
+        "",
+        "| method | time (s) | points/s | time / OpenCV | RMS error vs truth (mm) | max diff vs OpenCV (mm) |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, t, X in rows:
         rms = np.sqrt(np.mean(np.sum((X - truth) ** 2, axis=1))) * 1000
         diff = np.abs(X - X_cv).max() * 1000

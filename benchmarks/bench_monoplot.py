@@ -141,8 +141,15 @@ def _weitsicht_image(photo, tif, preload):
 
     mapper = MappingRaster(tif, force_no_crs=True, preload_full_raster=preload)
     rotation = Rotation.from_opk_degree(*photo.angles_deg)
-    return ImagePerspective(WIDTH_PX, HEIGHT_PX, _weitsicht_camera(photo.camera), crs=None,
-                            position=photo.centre.copy(), orientation=rotation, mapper=mapper)
+    return ImagePerspective(
+        WIDTH_PX,
+        HEIGHT_PX,
+        _weitsicht_camera(photo.camera),
+        crs=None,
+        position=photo.centre.copy(),
+        orientation=rotation,
+        mapper=mapper,
+    )
 
 
 def _ws_map(image, xy):
@@ -192,8 +199,7 @@ def _versus_weitsicht(photo, dem, tif, xy, repeat, rates, n_full):
     images = {pre: _weitsicht_image(photo, tif, pre) for pre in (False, True)}
     # --- mapping check: rotation, projection of known ground points, ray directions
     R_ws = Rotation.from_opk_degree(*photo.angles_deg).matrix
-    known = np.array([[1260.0, 1410.0, 210.0], [1500.0, 1000.0, 150.0], [1700.0, 1300.0, 120.0],
-                      [900.0, 600.0, 200.0]])
+    known = np.array([[1260.0, 1410.0, 210.0], [1500.0, 1000.0, 150.0], [1700.0, 1300.0, 120.0], [900.0, 600.0, 200.0]])
     proj = images[True].project(known, to_distorted=False)
     xy_ws = px_to_mm(proj.pixels)
     xy_pl = collinearity(photo, known)
@@ -201,10 +207,15 @@ def _versus_weitsicht(photo, dem, tif, xy, repeat, rates, n_full):
     p1 = np.array([[29.5181, 51.43756]])  # lecture point 1 on photo 1; its ground point (1260, 1410, 210) is on the DEM
     g1 = {pre: _ws_map(images[pre], p1)[0][0] for pre in (False, True)}
     r1 = monoplot_robust(photo, dem, p1).ground[0]
-    fmt3 = lambda v: "(" + ", ".join(f"{c:.3f}" for c in v) + ")"
+
+    def fmt3(v):
+        return "(" + ", ".join(f"{c:.3f}" for c in v) + ")"
+
     lines = [
-        f"### photolib vs weitsicht {weitsicht.__version__}: photo 1, real DEM", "",
-        "Mapping check (weitsicht set up from photolib's camera and photo):", "",
+        f"### photolib vs weitsicht {weitsicht.__version__}: photo 1, real DEM",
+        "",
+        "Mapping check (weitsicht set up from photolib's camera and photo):",
+        "",
         f"- rotation: weitsicht `Rotation.from_opk_degree(omega, phi, kappa).matrix` (camera -> world) "
         f"vs photolib `photo.R` = M^T: largest difference {np.abs(R_ws - photo.R).max():.1e}",
         f"- camera: `CameraOpenCVPerspective` {WIDTH_PX} x {HEIGHT_PX} px of {PIXEL_MM * 1000:.0f} um, "
@@ -241,16 +252,21 @@ def _versus_weitsicht(photo, dem, tif, xy, repeat, rates, n_full):
         timed.append((name, statistics.median(times), ground, ok))
     ref_ground, ref_ok = timed[2][2], timed[2][3]
     t_ws = {False: timed[3][1], True: timed[4][1]}
-    lines += [f"{n} rays of the {n_full} above (the same image points); medians of {repeat} runs; "
-              "differences to photolib's robust method (the first visible crossing) where both succeed", "",
-              "| method | points/s | time / weitsicht preloaded | valid | max diff (m) | median diff (m) |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        f"{n} rays of the {n_full} above (the same image points); medians of {repeat} runs; "
+        "differences to photolib's robust method (the first visible crossing) where both succeed",
+        "",
+        "| method | points/s | time / weitsicht preloaded | valid | max diff (m) | median diff (m) |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, t, ground, ok in timed:
         both = ok & ref_ok
         dmax, dmed = _diff(ground[both], ref_ground[both])
         ref = name == "photolib robust ray march"
-        lines.append(f"| {name} | {n / t:,.0f} | {t / t_ws[True]:.4f} | {ok.mean() * 100:.1f} % | "
-                     f"{'(reference)' if ref else f'{dmax:.4f}'} | {'' if ref else f'{dmed:.5f}'} |")
+        lines.append(
+            f"| {name} | {n / t:,.0f} | {t / t_ws[True]:.4f} | {ok.mean() * 100:.1f} % | "
+            f"{'(reference)' if ref else f'{dmax:.4f}'} | {'' if ref else f'{dmed:.5f}'} |"
+        )
     fails = timed[3][3]
     why = _ws_iterative_reasons(images[False], photo.centre, xy, ~fails) if (~fails).any() else {}
     lec_rate = rates["lecture loop"]
@@ -267,7 +283,8 @@ def _versus_weitsicht(photo, dem, tif, xy, repeat, rates, n_full):
         "relaxes the height 2 % / 98 % per pass, stops when the point moves < 0.02 m, runs at most 40 passes "
         "and rejects every ray that needed 20 or more; its heights are the nearest cell's (rasterio `sample`), "
         "hence the metre-level differences. Its failures here: "
-        + (", ".join(f"{k}: {v}" for k, v in why.items()) if why else "none") + " (the rays we traced "
+        + (", ".join(f"{k}: {v}" for k, v in why.items()) if why else "none")
+        + " (the rays we traced "
         "alternate between the heights of two neighbouring cells until the pass limit). "
         "The preloaded mapper intersects the bilinear surface exactly (as photolib's bilinear interpolation), "
         "so it agrees with photolib's robust method to the latter's 1 mm height tolerance.",
@@ -293,8 +310,13 @@ def _classify(photo, ground, ok, ref_ground, ref_ok):
     both = ok & ref_ok
     dt = np.where(both, t - t_ref, np.nan)
     same = both & (np.abs(dt) <= 20.0)
-    return {"same": same, "farther": both & (dt > 20.0), "nearer": both & (dt < -20.0),
-            "valid, robust failed": ok & ~ref_ok, "diff": np.linalg.norm(ground - ref_ground, axis=1)}
+    return {
+        "same": same,
+        "farther": both & (dt > 20.0),
+        "nearer": both & (dt < -20.0),
+        "valid, robust failed": ok & ~ref_ok,
+        "diff": np.linalg.norm(ground - ref_ground, axis=1),
+    }
 
 
 def _steep_slope(dem, tif, grid):
@@ -312,23 +334,28 @@ def _steep_slope(dem, tif, grid):
         runs[name] = (time.perf_counter() - t, out)
 
     timed("photolib lecture loop + hidden-surface check", lambda: monoplot_lecture(photo, dem, xy, errors="flag"))
-    timed("photolib lecture loop (no hidden-surface check)",
-          lambda: monoplot_lecture(photo, dem, xy, errors="flag", check_visibility=False))
+    timed(
+        "photolib lecture loop (no hidden-surface check)",
+        lambda: monoplot_lecture(photo, dem, xy, errors="flag", check_visibility=False),
+    )
     timed("photolib robust ray march", lambda: monoplot_robust(photo, dem, xy, errors="flag"))
     images = {pre: _weitsicht_image(photo, tif, pre) for pre in (False, True)}
     for pre in (False, True):
-        timed(LABELS[pre], lambda: _ws_map(images[pre], xy))
+        timed(LABELS[pre], lambda pre=pre: _ws_map(images[pre], xy))
     rob = runs["photolib robust ray march"][1]
     lec = runs["photolib lecture loop + hidden-surface check"][1]
-    lines = [f"### Steep slope: oblique photo (omega 0, phi 50, kappa 0 deg from (3300, 600, 550) m), "
-             f"{grid} x {grid} image grid from -115 to 115 mm + the two rays of notebook 05 ({n} rays, one run each)",
-             "",
-             "Reference: photolib's robust method (first crossing of the ray with the bilinear DEM surface). "
-             "\"same crossing\": within 20 m along the ray; \"hidden\": a crossing farther along the ray, "
-             "behind terrain the ray meets first, returned as valid.", "",
-             "| method | rays/s | valid | failed | same crossing: max / median diff (m) | hidden surface returned "
-             "| point before the first crossing |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"### Steep slope: oblique photo (omega 0, phi 50, kappa 0 deg from (3300, 600, 550) m), "
+        f"{grid} x {grid} image grid from -115 to 115 mm + the two rays of notebook 05 ({n} rays, one run each)",
+        "",
+        "Reference: photolib's robust method (first crossing of the ray with the bilinear DEM surface). "
+        '"same crossing": within 20 m along the ray; "hidden": a crossing farther along the ray, '
+        "behind terrain the ray meets first, returned as valid.",
+        "",
+        "| method | rays/s | valid | failed | same crossing: max / median diff (m) | hidden surface returned "
+        "| point before the first crossing |",
+        "|---|---|---|---|---|---|---|",
+    ]
     summary = {}
     for name, (t, out) in runs.items():
         if isinstance(out, tuple):
@@ -341,17 +368,27 @@ def _steep_slope(dem, tif, grid):
         same = c["same"]
         dmax = float(c["diff"][same].max()) if same.any() else np.nan
         dmed = float(np.median(c["diff"][same])) if same.any() else np.nan
-        failed = (", ".join(f"{k} {v}" for k, v in sorted(collections.Counter(status[~ok]).items()))
-                  if status is not None else f"{int((~ok).sum())}")
+        failed = (
+            ", ".join(f"{k} {v}" for k, v in sorted(collections.Counter(status[~ok]).items()))
+            if status is not None
+            else f"{int((~ok).sum())}"
+        )
         ref = name == "photolib robust ray march"
-        lines.append(f"| {name} | {n / t:,.0f} | {int(ok.sum())} | {failed} | "
-                     f"{'(reference)' if ref else f'{dmax:.3f} / {dmed:.4f}'} | "
-                     f"{'' if ref else int(c['farther'].sum())} | {'' if ref else int(c['nearer'].sum())} |")
+        lines.append(
+            f"| {name} | {n / t:,.0f} | {int(ok.sum())} | {failed} | "
+            f"{'(reference)' if ref else f'{dmax:.3f} / {dmed:.4f}'} | "
+            f"{'' if ref else int(c['farther'].sum())} | {'' if ref else int(c['nearer'].sum())} |"
+        )
     # where the lecture loop fails, what does weitsicht return?
-    lines += ["", "What the other methods return on the rays by photolib lecture-loop status "
-              "(valid = same crossing + hidden + before; NaN = reported failure):", "",
-              "| lecture loop status | rays | robust valid | weitsicht from file: same / hidden / before / NaN "
-              "| weitsicht preloaded: same / hidden / before / NaN |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "What the other methods return on the rays by photolib lecture-loop status "
+        "(valid = same crossing + hidden + before; NaN = reported failure):",
+        "",
+        "| lecture loop status | rays | robust valid | weitsicht from file: same / hidden / before / NaN "
+        "| weitsicht preloaded: same / hidden / before / NaN |",
+        "|---|---|---|---|---|",
+    ]
     for s in ("ok", "oscillating", "no convergence", "hidden surface", "outside DEM"):
         sel = lec.status == s
         if not sel.any():
@@ -359,8 +396,10 @@ def _steep_slope(dem, tif, grid):
         cells = []
         for pre in (False, True):
             _, ok, c = summary[LABELS[pre]]
-            cells.append(" / ".join(str(int((c[k] & sel).sum())) for k in ("same", "farther", "nearer"))
-                         + f" / {int((~ok & sel).sum())}")
+            cells.append(
+                " / ".join(str(int((c[k] & sel).sum())) for k in ("same", "farther", "nearer"))
+                + f" / {int((~ok & sel).sum())}"
+            )
         lines.append(f"| {s} | {int(sel.sum())} | {int((rob.converged & sel).sum())} | {cells[0]} | {cells[1]} |")
     # why weitsicht failed, and how steep the terrain is where it did
     ws_file_ok = summary[LABELS[False]][1]
@@ -370,34 +409,47 @@ def _steep_slope(dem, tif, grid):
     ws_pre_ok = summary[LABELS[True]][1]
     miss = rob.converged & ~ws_pre_ok
     hid_pre = summary[LABELS[True]][2]["farther"]
-    med = lambda a: f"{np.nanmedian(a):.2f}" if np.isfinite(a).any() else "-"
-    lines += ["",
-              "Failures of weitsicht from file, per ray (MappingRaster.intersection_ray): "
-              + ", ".join(f"{key} {v}" for key, v in sorted(why.items())) + ".",
-              f"Lecture-loop contraction factor k = tan(off-nadir) x tan(slope along the ray) at the first crossing "
-              f"(k >= 1: the plain loop cannot converge): median {med(k)} over the rays robust finds; "
-              f"median {med(k[miss])} (k >= 1 on {int(np.sum(k[miss] >= 1))} of {int(miss.sum())}) over the rays "
-              f"weitsicht preloaded misses; {med(k[hid_pre])} over those where it returns a hidden surface."]
+
+    def med(a):
+        return f"{np.nanmedian(a):.2f}" if np.isfinite(a).any() else "-"
+
+    lines += [
+        "",
+        "Failures of weitsicht from file, per ray (MappingRaster.intersection_ray): "
+        + ", ".join(f"{key} {v}" for key, v in sorted(why.items()))
+        + ".",
+        f"Lecture-loop contraction factor k = tan(off-nadir) x tan(slope along the ray) at the first crossing "
+        f"(k >= 1: the plain loop cannot converge): median {med(k)} over the rays robust finds; "
+        f"median {med(k[miss])} (k >= 1 on {int(np.sum(k[miss] >= 1))} of {int(miss.sum())}) over the rays "
+        f"weitsicht preloaded misses; {med(k[hid_pre])} over those where it returns a hidden surface.",
+    ]
     lines += [""]
-    fmt3 = lambda v: "NaN" if not np.all(np.isfinite(v)) else "(" + ", ".join(f"{c:.2f}" for c in v) + ")"
+
+    def fmt3(v):
+        return "NaN" if not np.all(np.isfinite(v)) else "(" + ", ".join(f"{c:.2f}" for c in v) + ")"
+
     plain = runs["photolib lecture loop (no hidden-surface check)"][1]
     for label, i in (("6.1, oscillating", n - 2), ("6.2, hidden floor", n - 1)):
-        lines.append(f"- ray ({xy[i, 0]:g}, {xy[i, 1]:g}) mm (notebook 05, {label}), k = {k[i]:.2f}: lecture loop "
-                     f"'{lec.status[i]}', plain loop {fmt3(plain.ground[i])}, robust {fmt3(rob.ground[i])}, "
-                     f"weitsicht from file {fmt3(summary[LABELS[False]][0][i])}, weitsicht preloaded "
-                     f"{fmt3(summary[LABELS[True]][0][i])} m")
-    lines += ["",
-              "Notes: \"same crossing\" allows 20 m along the ray because weitsicht from file uses nearest-cell "
-              "heights (a stepped surface; at 80 deg off nadir 1 m of height is almost 6 m along the ray); for "
-              "the same reason its \"before the first crossing\" points may lie on its own stepped surface. "
-              "weitsicht preloaded pre-selects the DEM cells of each 50 m piece of the ray by projecting their "
-              "corners onto the ray in a space of pixel rows/columns and metres of height and keeps cells "
-              "within 2 px: on a steep slope facing the camera the cell that holds the crossing can fail "
-              "that test (ray 6.1: the cell whose bilinear patch the ray meets at photolib's point is 2.2 px "
-              "off and skipped), and the ray is then reported as not intersecting or goes on to a crossing "
-              "behind the first. weitsicht from file is a plane iteration like the lecture's loop, without an "
-              "oscillation or hidden-surface test: where the loop oscillates it mostly ends at its pass limit "
-              "(NaN), and it can settle on any crossing of the ray, including one behind the first."]
+        lines.append(
+            f"- ray ({xy[i, 0]:g}, {xy[i, 1]:g}) mm (notebook 05, {label}), k = {k[i]:.2f}: lecture loop "
+            f"'{lec.status[i]}', plain loop {fmt3(plain.ground[i])}, robust {fmt3(rob.ground[i])}, "
+            f"weitsicht from file {fmt3(summary[LABELS[False]][0][i])}, weitsicht preloaded "
+            f"{fmt3(summary[LABELS[True]][0][i])} m"
+        )
+    lines += [
+        "",
+        'Notes: "same crossing" allows 20 m along the ray because weitsicht from file uses nearest-cell '
+        "heights (a stepped surface; at 80 deg off nadir 1 m of height is almost 6 m along the ray); for "
+        'the same reason its "before the first crossing" points may lie on its own stepped surface. '
+        "weitsicht preloaded pre-selects the DEM cells of each 50 m piece of the ray by projecting their "
+        "corners onto the ray in a space of pixel rows/columns and metres of height and keeps cells "
+        "within 2 px: on a steep slope facing the camera the cell that holds the crossing can fail "
+        "that test (ray 6.1: the cell whose bilinear patch the ray meets at photolib's point is 2.2 px "
+        "off and skipped), and the ray is then reported as not intersecting or goes on to a crossing "
+        "behind the first. weitsicht from file is a plane iteration like the lecture's loop, without an "
+        "oscillation or hidden-surface test: where the loop oscillates it mostly ends at its pass limit "
+        "(NaN), and it can settle on any crossing of the ray, including one behind the first.",
+    ]
     return lines
 
 

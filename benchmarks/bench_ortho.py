@@ -70,11 +70,16 @@ def _scene_inputs(photo_id):
     from photolib.scene import load_scene
 
     project = load_project(data_path("scene.json"))
-    scene = load_scene(photo_id, project=project)          # renders into the cache on the first run
+    scene = load_scene(photo_id, project=project)  # renders into the cache on the first run
     image_path = scene.paths["image"]
     del scene
-    return (project.photos[photo_id], project.sensor(photo_id), read_image(image_path),
-            read_dem(data_path("terrain_dem.asc")), 160.3)   # the footprint's mean height, m
+    return (
+        project.photos[photo_id],
+        project.sensor(photo_id),
+        read_image(image_path),
+        read_dem(data_path("terrain_dem.asc")),
+        160.3,
+    )  # the footprint's mean height, m
 
 
 def case(mp, photo_id, occlusion, repeat):
@@ -96,10 +101,20 @@ def case(mp, photo_id, occlusion, repeat):
             best = dt if best is None else min(best, dt)
         size = (Path(folder) / "o.tif").stat().st_size
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    return {"mp": o.georef.size / 1e6, "shape": o.georef.shape, "gsd": gsd, "seconds": best,
-            "rss_base": base, "rss_peak": peak, "occluded": o.counts["occluded"] / o.georef.size,
-            "valid": o.counts["valid"] / o.georef.size, "exact": o.exact_tests, "file_mb": size / 1e6,
-            "occlusion": occlusion, "photo": photo_id}
+    return {
+        "mp": o.georef.size / 1e6,
+        "shape": o.georef.shape,
+        "gsd": gsd,
+        "seconds": best,
+        "rss_base": base,
+        "rss_peak": peak,
+        "occluded": o.counts["occluded"] / o.georef.size,
+        "valid": o.counts["valid"] / o.georef.size,
+        "exact": o.exact_tests,
+        "file_mb": size / 1e6,
+        "occlusion": occlusion,
+        "photo": photo_id,
+    }
 
 
 def _child(mp, photo_id, occlusion, repeat):
@@ -120,23 +135,34 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=1, ridge=True):
     if ridge:
         onoff += [_child(nominal, "ridge", occ, repeat) for occ in (True, False)]
     mb = 1e6
-    lines = [f"Orthophoto of photo {photo!r} (data/scene.json) on data/terrain_dem.asc, bilinear, occlusion "
-             f"masking on, to a tiled deflate GeoTIFF; best of {repeat} (1 for > 50 MP); each case in a fresh "
-             f"interpreter.", "",
-             "| output | cells | cell size | time | MP/s | peak RSS | added by the orthophoto | file |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"Orthophoto of photo {photo!r} (data/scene.json) on data/terrain_dem.asc, bilinear, occlusion "
+        f"masking on, to a tiled deflate GeoTIFF; best of {repeat} (1 for > 50 MP); each case in a fresh "
+        f"interpreter.",
+        "",
+        "| output | cells | cell size | time | MP/s | peak RSS | added by the orthophoto | file |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r['mp']:.1f} MP | {r['shape'][1]} x {r['shape'][0]} | {r['gsd']:.3f} m | "
-                     f"{r['seconds']:.2f} s | {r['mp'] / r['seconds']:.1f} | {r['rss_peak'] / mb:.0f} MB | "
-                     f"{(r['rss_peak'] - r['rss_base']) / mb:.0f} MB | {r['file_mb']:.0f} MB |")
-    lines += ["", "Occlusion masking on and off at the nominal GSD; \"ridge\" is the worst case, a 150 m wall on "
-              "flat ground seen from beside it (photolib.scene.ridge_dem, 4000 x 4000 px of 50 um).", "",
-              "| photo | occlusion masking | output | time | MP/s | peak RSS | hidden | cells tested exactly |",
-              "|---|---|---|---|---|---|---|---|"]
+        lines.append(
+            f"| {r['mp']:.1f} MP | {r['shape'][1]} x {r['shape'][0]} | {r['gsd']:.3f} m | "
+            f"{r['seconds']:.2f} s | {r['mp'] / r['seconds']:.1f} | {r['rss_peak'] / mb:.0f} MB | "
+            f"{(r['rss_peak'] - r['rss_base']) / mb:.0f} MB | {r['file_mb']:.0f} MB |"
+        )
+    lines += [
+        "",
+        'Occlusion masking on and off at the nominal GSD; "ridge" is the worst case, a 150 m wall on '
+        "flat ground seen from beside it (photolib.scene.ridge_dem, 4000 x 4000 px of 50 um).",
+        "",
+        "| photo | occlusion masking | output | time | MP/s | peak RSS | hidden | cells tested exactly |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in onoff:
-        lines.append(f"| {r['photo']} | {'on' if r['occlusion'] else 'off'} | {r['mp']:.1f} MP | {r['seconds']:.2f} s | "
-                     f"{r['mp'] / r['seconds']:.1f} | {r['rss_peak'] / mb:.0f} MB | {100 * r['occluded']:.2f} % | "
-                     f"{r['exact']} |")
+        lines.append(
+            f"| {r['photo']} | {'on' if r['occlusion'] else 'off'} | {r['mp']:.1f} MP | {r['seconds']:.2f} s | "
+            f"{r['mp'] / r['seconds']:.1f} | {r['rss_peak'] / mb:.0f} MB | {100 * r['occluded']:.2f} % | "
+            f"{r['exact']} |"
+        )
     lines += ["", f"{os.cpu_count()} cores; targets: >= 8 MP/s with occlusion masking, <= 300 MB peak, flat memory."]
     return "\n".join(lines)
 

@@ -113,19 +113,34 @@ def photolib_case(spec):
     image = read_image(spec["image"])
     dem = read_dem(spec["dem"])
     t1 = time.perf_counter()
-    o = orthophoto(photo, sensor, image, dem, grid=grid, resampling="bilinear", occlusion=spec["occlusion"],
-                   out=spec["out"])
+    o = orthophoto(
+        photo, sensor, image, dem, grid=grid, resampling="bilinear", occlusion=spec["occlusion"], out=spec["out"]
+    )
     t2 = time.perf_counter()
-    return {"seconds": t2 - t0, "read": t1 - t0, "rss_base": base, "rss_peak": _peak(), "counts": o.counts,
-            "exact": o.exact_tests, "cells": o.georef.size}
+    return {
+        "seconds": t2 - t0,
+        "read": t1 - t0,
+        "rss_base": base,
+        "rss_peak": _peak(),
+        "counts": o.counts,
+        "exact": o.exact_tests,
+        "cells": o.georef.size,
+    }
 
 
 def orthority_camera(cam):
     """orthority's FrameCamera from the numbers of :func:`camera_spec`."""
     from orthority.camera import FrameCamera
 
-    return FrameCamera(tuple(cam["im_size"]), cam["focal_len"], sensor_size=tuple(cam["sensor_size"]),
-                       cx=cam["cx"], cy=cam["cy"], xyz=tuple(cam["xyz"]), opk=tuple(cam["opk"]))
+    return FrameCamera(
+        tuple(cam["im_size"]),
+        cam["focal_len"],
+        sensor_size=tuple(cam["sensor_size"]),
+        cx=cam["cx"],
+        cy=cam["cy"],
+        xyz=tuple(cam["xyz"]),
+        opk=tuple(cam["opk"]),
+    )
 
 
 def orthority_case(spec):
@@ -139,14 +154,29 @@ def orthority_case(spec):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ortho = Ortho(spec["image"], spec["dem"], camera, crs=f"EPSG:{EPSG}")
-        ortho.process(spec["out"], resolution=(spec["res"], spec["res"]), interp="bilinear", dem_interp="bilinear",
-                      compress="deflate", write_mask=False, build_ovw=False, overwrite=True)
+        ortho.process(
+            spec["out"],
+            resolution=(spec["res"], spec["res"]),
+            interp="bilinear",
+            dem_interp="bilinear",
+            compress="deflate",
+            write_mask=False,
+            build_ovw=False,
+            overwrite=True,
+        )
     t1 = time.perf_counter()
     with rasterio.open(spec["out"]) as r:
         tr, shape = r.transform, r.shape
     notes = sorted({str(w.message) for w in caught if type(w.message).__name__ == "OrthorityWarning"})
-    return {"seconds": t1 - t0, "rss_base": base, "rss_peak": _peak(), "transform": list(tr)[:6],
-            "shape": list(shape), "cells": shape[0] * shape[1], "warnings": notes}
+    return {
+        "seconds": t1 - t0,
+        "rss_base": base,
+        "rss_peak": _peak(),
+        "transform": list(tr)[:6],
+        "shape": list(shape),
+        "cells": shape[0] * shape[1],
+        "warnings": notes,
+    }
 
 
 def _child(kind, spec):
@@ -167,9 +197,15 @@ def camera_spec(photo, sensor):
     c = photo.camera
     W, H, p = sensor.width_px, sensor.height_px, sensor.pixel_size
     side = p * max(W, H)
-    return {"im_size": [W, H], "focal_len": c.f, "sensor_size": [W * p, H * p],
-            "cx": c.x0 / side, "cy": -c.y0 / side,
-            "xyz": [photo.X0, photo.Y0, photo.Z0], "opk": [photo.omega, photo.phi, photo.kappa]}
+    return {
+        "im_size": [W, H],
+        "focal_len": c.f,
+        "sensor_size": [W * p, H * p],
+        "cx": c.x0 / side,
+        "cy": -c.y0 / side,
+        "xyz": [photo.X0, photo.Y0, photo.Z0],
+        "opk": [photo.omega, photo.phi, photo.kappa],
+    }
 
 
 def mapping_check(photo, sensor, dem, camera):
@@ -194,17 +230,18 @@ def mapping_check(photo, sensor, dem, camera):
     back = camera.pixel_to_world_z(np.vstack([pcol, prow]), ground[:, 2])
     d_m = float(np.abs(back.T - ground).max())
     K = camera._K
-    lines = [f"Mapping check ({len(ground)} ground points on the DEM across the frame, incl. the lecture's point 1):",
-             "",
-             f"- rotation: orthority `_opk_to_rotation(omega, phi, kappa)` - photolib R = M^T: max |difference| "
-             f"{dR:.1e}",
-             f"- interior: f = {photo.camera.f} mm, p = {sensor.pixel_size} mm -> fx = fy = {K[0, 0]:.3f} px; "
-             f"(x0, y0) = ({photo.camera.x0}, {photo.camera.y0}) mm -> cx = {camera_spec(photo, sensor)['cx']:.4e}, "
-             f"cy = {camera_spec(photo, sensor)['cy']:.4e} (normalised by max(W, H)) -> principal point "
-             f"({K[0, 2]:.4f}, {K[1, 2]:.4f}) px from the upper-left pixel's centre",
-             f"- photolib `collinearity` + `Sensor.photo_to_pixel` (col, row) vs orthority `world_to_pixel` (j, i): "
-             f"max {d_px:.1e} px (required < 0.01 px)",
-             f"- back again, orthority `pixel_to_world_z` of photolib's pixels at the points' Z: max {d_m:.1e} m"]
+    lines = [
+        f"Mapping check ({len(ground)} ground points on the DEM across the frame, incl. the lecture's point 1):",
+        "",
+        f"- rotation: orthority `_opk_to_rotation(omega, phi, kappa)` - photolib R = M^T: max |difference| {dR:.1e}",
+        f"- interior: f = {photo.camera.f} mm, p = {sensor.pixel_size} mm -> fx = fy = {K[0, 0]:.3f} px; "
+        f"(x0, y0) = ({photo.camera.x0}, {photo.camera.y0}) mm -> cx = {camera_spec(photo, sensor)['cx']:.4e}, "
+        f"cy = {camera_spec(photo, sensor)['cy']:.4e} (normalised by max(W, H)) -> principal point "
+        f"({K[0, 2]:.4f}, {K[1, 2]:.4f}) px from the upper-left pixel's centre",
+        f"- photolib `collinearity` + `Sensor.photo_to_pixel` (col, row) vs orthority `world_to_pixel` (j, i): "
+        f"max {d_px:.1e} px (required < 0.01 px)",
+        f"- back again, orthority `pixel_to_world_z` of photolib's pixels at the points' Z: max {d_m:.1e} m",
+    ]
     return lines, d_px
 
 
@@ -222,10 +259,13 @@ def dem_check(image, dem_tif, camera, res, grid, dem):
         o = Ortho(image, dem_tif, camera, crs=f"EPSG:{EPSG}")
         z, tr = o._reproject_dem(Interp.bilinear, (res, res))
         z, tr = o._mask_dem(z, tr, Interp.bilinear)
-    same = (z.shape == tuple(grid.shape) and abs(tr.c + res / 2 - grid.x_origin) < 1e-6
-            and abs(tr.f - res / 2 - grid.y_origin) < 1e-6)
+    same = (
+        z.shape == tuple(grid.shape)
+        and abs(tr.c + res / 2 - grid.x_origin) < 1e-6
+        and abs(tr.f - res / 2 - grid.y_origin) < 1e-6
+    )
     k = max(1, int(np.sqrt(z.size / 2e6)))
-    r, c = np.mgrid[0:z.shape[0]:k, 0:z.shape[1]:k]
+    r, c = np.mgrid[0 : z.shape[0] : k, 0 : z.shape[1] : k]
     zs = z[r, c]
     ok = np.isfinite(zs)
     X, Y = grid.xy_of(r[ok], c[ok])
@@ -257,12 +297,18 @@ def agreement(pl_path, ort_path, grid, photo, sensor, dem):
     both = va & vb
     sq, mx, n = 0.0, 0, int(both.sum())
     for s in range(0, a.shape[0], 1024):
-        blk = both[s:s + 1024]
-        d = a[s:s + 1024][blk].astype(np.int16) - b[s:s + 1024][blk]
+        blk = both[s : s + 1024]
+        d = a[s : s + 1024][blk].astype(np.int16) - b[s : s + 1024][blk]
         sq += float(np.square(d, dtype=np.float64).sum())
         mx = max(mx, int(np.abs(d).max()) if d.size else 0)
-    out = {"cells": a.size, "both": n, "only_pl": int((va & ~vb).sum()), "only_ort": int((~va & vb).sum()),
-           "rms": (sq / n) ** 0.5 if n else float("nan"), "max": mx}
+    out = {
+        "cells": a.size,
+        "both": n,
+        "only_pl": int((va & ~vb).sum()),
+        "only_ort": int((~va & vb).sum()),
+        "rms": (sq / n) ** 0.5 if n else float("nan"),
+        "max": mx,
+    }
     # where are the cells valid in one output only?  distance of their photo position inside the image edge, px
     H, W = sensor.shape
     for key, sel in (("only_pl", va & ~vb), ("only_ort", ~va & vb)):
@@ -297,8 +343,17 @@ def ridge_case(n_px, folder):
     from photolib.scene import ridge_dem, synthetic_photo, texture_for_photo
     from photolib.sensor import Sensor
 
-    photo = Photo(Camera(0.008, -0.012, 152.14), RIDGE["omega"], RIDGE["phi"], RIDGE["kappa"], RIDGE["X0"],
-                  RIDGE["Y0"], RIDGE["Z0"], unit="deg", name="ridge")
+    photo = Photo(
+        Camera(0.008, -0.012, 152.14),
+        RIDGE["omega"],
+        RIDGE["phi"],
+        RIDGE["kappa"],
+        RIDGE["X0"],
+        RIDGE["Y0"],
+        RIDGE["Z0"],
+        unit="deg",
+        name="ridge",
+    )
     sensor = Sensor(n_px, n_px, RIDGE_FRAME_MM / n_px, name="ridge")
     dem = ridge_dem()
     texture, tex_ref = texture_for_photo(photo, sensor, dem)
@@ -307,8 +362,15 @@ def ridge_case(n_px, folder):
     write_image(img_path, shot.image)
     write_geotiff_dem(dem, dem_path, EPSG)
     res = nominal_gsd(photo, sensor, dem.min_height)
-    r = orthority_case({"image": str(img_path), "dem": str(dem_path), "camera": camera_spec(photo, sensor),
-                        "res": res, "out": str(ort_path)})
+    r = orthority_case(
+        {
+            "image": str(img_path),
+            "dem": str(dem_path),
+            "camera": camera_spec(photo, sensor),
+            "res": res,
+            "out": str(ort_path),
+        }
+    )
     tr = r["transform"]
     grid = Georeference(tr[2] + res / 2, tr[5] - res / 2, res, tuple(r["shape"]), epsg=EPSG)
     on = orthophoto(photo, sensor, shot.image, dem, grid=grid, resampling="bilinear", occlusion=True)
@@ -320,10 +382,14 @@ def ridge_case(n_px, folder):
     hidden = on.codes == 2
     visible = (on.codes == 0) & (ort != 0)
     filled = hidden & (ort != 0)
-    rms = lambda a, b, m: float(np.sqrt(np.mean((a[m].astype(float) - b[m]) ** 2))) if m.any() else float("nan")
+
+    def rms(a, b, m):
+        return float(np.sqrt(np.mean((a[m].astype(float) - b[m]) ** 2))) if m.any() else float("nan")
+
     hX = X[np.nonzero(hidden.any(axis=0))[0]]
     # the hidden cells orthority leaves empty: how far inside the photo's edge do they project?
     from photolib.collinearity import collinearity
+
     r_, c_ = np.nonzero(hidden & (ort == 0))
     edge = float("nan")
     if r_.size:
@@ -331,12 +397,23 @@ def ridge_case(n_px, folder):
         xy = collinearity(photo, np.column_stack([gX, gY, dem.height(gX, gY)]), check=False)
         pr, pc = sensor.photo_to_pixel(xy[:, 0], xy[:, 1])
         edge = float(np.minimum.reduce([pr + 0.5, n_px - 0.5 - pr, pc + 0.5, n_px - 0.5 - pc]).max())
-    return {"px": n_px, "grid": grid.shape, "res": res, "hidden": int(hidden.sum()), "cells": grid.size,
-            "filled": int(filled.sum()), "hidden_x": (float(hX.min()), float(hX.max())) if hX.size else None,
-            "ort_truth_hidden": rms(ort, truth, filled), "ort_truth_visible": rms(ort, truth, visible),
-            "pl_truth_visible": rms(on.image, truth, visible), "ort_off_hidden": rms(ort, off.image, filled),
-            "ort_off_max": int(np.abs(ort[filled].astype(int) - off.image[filled]).max()) if filled.any() else 0,
-            "exact": on.exact_tests, "warnings": r["warnings"], "empty_edge": edge}
+    return {
+        "px": n_px,
+        "grid": grid.shape,
+        "res": res,
+        "hidden": int(hidden.sum()),
+        "cells": grid.size,
+        "filled": int(filled.sum()),
+        "hidden_x": (float(hX.min()), float(hX.max())) if hX.size else None,
+        "ort_truth_hidden": rms(ort, truth, filled),
+        "ort_truth_visible": rms(ort, truth, visible),
+        "pl_truth_visible": rms(on.image, truth, visible),
+        "ort_off_hidden": rms(ort, off.image, filled),
+        "ort_off_max": int(np.abs(ort[filled].astype(int) - off.image[filled]).max()) if filled.any() else 0,
+        "exact": on.exact_tests,
+        "warnings": r["warnings"],
+        "empty_edge": edge,
+    }
 
 
 # --------------------------------------------------------------------------- #
@@ -357,7 +434,7 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
 
     project = load_project(data_path("scene.json"))
     ph, sensor = project.photos[photo], project.sensor(photo)
-    scene = load_scene(photo, project=project)            # renders into the cache on the first run
+    scene = load_scene(photo, project=project)  # renders into the cache on the first run
     image = str(scene.paths["image"])
     del scene
     dem = read_dem(data_path("terrain_dem.tif"))
@@ -367,7 +444,7 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
     if not d_px < 0.01:
         raise RuntimeError("\n".join(lines + ["", "the camera mapping does not agree: nothing timed"]))
     nominal_mp = 20.0 * (sensor.width_px / 4000) ** 2
-    nominal = nominal_gsd(ph, sensor, 160.3)                # the footprint's mean height, m
+    nominal = nominal_gsd(ph, sensor, 160.3)  # the footprint's mean height, m
     rows, occ_rows, agree_rows, notes = [], [], [], set()
     mb = 1e6
     with tempfile.TemporaryDirectory() as tmp:
@@ -391,13 +468,24 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
                         r = _child("orthority", ort_spec)
                         tr = r["transform"]
                         g = (tr[2] + res / 2, tr[5] - res / 2, res, tuple(r["shape"]))
-                        if grid is not None and (g[3] != grid[3] or not np.allclose(g[:3], grid[:3], rtol=0, atol=1e-9)):
+                        if grid is not None and (
+                            g[3] != grid[3] or not np.allclose(g[:3], grid[:3], rtol=0, atol=1e-9)
+                        ):
                             raise RuntimeError(f"orthority's grid changed between runs: {g} vs {grid}")
                         grid = g
                         notes.update(r["warnings"])
                     else:
-                        r = _child("photolib", {"photo": photo, "image": image, "dem": str(dem_tif),
-                                                "grid": list(grid), "occlusion": kind == "pl", "out": paths[kind]})
+                        r = _child(
+                            "photolib",
+                            {
+                                "photo": photo,
+                                "image": image,
+                                "dem": str(dem_tif),
+                                "grid": list(grid),
+                                "occlusion": kind == "pl",
+                                "out": paths[kind],
+                            },
+                        )
                     runs[kind].append(r)
             georef = Georeference(*grid, epsg=EPSG)
             cells = georef.size
@@ -416,92 +504,141 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
                 hid = off_valid & ~va
                 pairs = [p["seconds"] / o["seconds"] for p, o in zip(runs["pl_off"], runs["ort"])]
                 ratio_off = (statistics.median(pairs), min(pairs), max(pairs))
-                occ_rows = [(cells, med, ratio, ratio_off, peak, hidden, int(hid.sum()), int((hid & vb).sum()),
-                             runs["pl"][-1]["exact"], dz, dz_in, same_grid, nz)]
+                occ_rows = [
+                    (
+                        cells,
+                        med,
+                        ratio,
+                        ratio_off,
+                        peak,
+                        hidden,
+                        int(hid.sum()),
+                        int((hid & vb).sum()),
+                        runs["pl"][-1]["exact"],
+                        dz,
+                        dz_in,
+                        same_grid,
+                        nz,
+                    )
+                ]
                 del off_valid, hid
             del va, vb
         ridge = ridge_case(ridge_px, folder) if ridge_px else None
 
-    out = [f"Orthophoto of photo {photo!r} (data/scene.json, {sensor.width_px} x {sensor.height_px} px of "
-           f"{sensor.pixel_size} mm) on data/terrain_dem.tif (labelled EPSG:{EPSG}), bilinear, to a tiled deflate "
-           f"uint8 GeoTIFF: photolib {_version('photolib')} `orthophoto` vs orthority {_version('orthority')} "
-           f"`Ortho.process` (OpenCV {cv2.__version__}, rasterio {_version('rasterio')}).", ""]
+    out = [
+        f"Orthophoto of photo {photo!r} (data/scene.json, {sensor.width_px} x {sensor.height_px} px of "
+        f"{sensor.pixel_size} mm) on data/terrain_dem.tif (labelled EPSG:{EPSG}), bilinear, to a tiled deflate "
+        f"uint8 GeoTIFF: photolib {_version('photolib')} `orthophoto` vs orthority {_version('orthority')} "
+        f"`Ortho.process` (OpenCV {cv2.__version__}, rasterio {_version('rasterio')}).",
+        "",
+    ]
     out += lines
-    out += ["", f"Speed and peak memory, end to end (read the photo and the DEM, write the GeoTIFF); median of "
-            f"{repeat} runs per tool, each in a fresh interpreter, the tools alternating; the ratio is the median of "
-            f"the {repeat} back-to-back pairs (their range in brackets); peak RSS = the whole process's high-water mark (largest of the runs), "
-            f"\"after imports\" = its RSS before reading the inputs. photolib with occlusion masking on.", "",
-            "| output | cells | cell size | photolib MP/s | orthority MP/s | time photolib / orthority "
-            "| photolib peak RSS | orthority peak RSS | after imports: photolib / orthority |",
-            "|---|---|---|---|---|---|---|---|---|"]
+    out += [
+        "",
+        f"Speed and peak memory, end to end (read the photo and the DEM, write the GeoTIFF); median of "
+        f"{repeat} runs per tool, each in a fresh interpreter, the tools alternating; the ratio is the median of "
+        f"the {repeat} back-to-back pairs (their range in brackets); peak RSS = the whole process's high-water mark (largest of the runs), "
+        f'"after imports" = its RSS before reading the inputs. photolib with occlusion masking on.',
+        "",
+        "| output | cells | cell size | photolib MP/s | orthority MP/s | time photolib / orthority "
+        "| photolib peak RSS | orthority peak RSS | after imports: photolib / orthority |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for cells, shape, res, med, ratio, peak, base, _ in rows:
-        out.append(f"| {cells / 1e6:.1f} MP | {shape[1]} x {shape[0]} | {res:.3f} m | {cells / 1e6 / med['pl']:.1f} "
-                   f"| {cells / 1e6 / med['ort']:.1f} | {_ratio(ratio)} | {peak['pl'] / mb:.0f} MB | "
-                   f"{peak['ort'] / mb:.0f} MB | {base['pl'] / mb:.0f} / {base['ort'] / mb:.0f} MB |")
-    out += ["", f"photolib's time includes reading the photo and the DEM ({rows[0][7]:.2f} s at the first size); "
-            "orthority reads both inside `Ortho` / `process`.", "",
-            "Agreement of the two orthophotos (grey levels, 0..255) where both are valid; \"valid only in ...\": "
-            "the range of those cells' photo positions measured inside the photo's outer edge, px (negative: "
-            "outside the photo).", "",
-            "| output | valid in both | RMS diff | max diff | valid only in photolib (edge distance) "
-            "| valid only in orthority (edge distance) |", "|---|---|---|---|---|---|"]
-    fmt_e = lambda e: "" if not np.isfinite(e[0]) else f" ({e[0]:.2f} .. {e[1]:.2f} px)"
+        out.append(
+            f"| {cells / 1e6:.1f} MP | {shape[1]} x {shape[0]} | {res:.3f} m | {cells / 1e6 / med['pl']:.1f} "
+            f"| {cells / 1e6 / med['ort']:.1f} | {_ratio(ratio)} | {peak['pl'] / mb:.0f} MB | "
+            f"{peak['ort'] / mb:.0f} MB | {base['pl'] / mb:.0f} / {base['ort'] / mb:.0f} MB |"
+        )
+    out += [
+        "",
+        f"photolib's time includes reading the photo and the DEM ({rows[0][7]:.2f} s at the first size); "
+        "orthority reads both inside `Ortho` / `process`.",
+        "",
+        'Agreement of the two orthophotos (grey levels, 0..255) where both are valid; "valid only in ...": '
+        "the range of those cells' photo positions measured inside the photo's outer edge, px (negative: "
+        "outside the photo).",
+        "",
+        "| output | valid in both | RMS diff | max diff | valid only in photolib (edge distance) "
+        "| valid only in orthority (edge distance) |",
+        "|---|---|---|---|---|---|",
+    ]
+
+    def fmt_e(e):
+        return "" if not np.isfinite(e[0]) else f" ({e[0]:.2f} .. {e[1]:.2f} px)"
+
     for cells, ag in agree_rows:
-        out.append(f"| {cells / 1e6:.1f} MP | {100 * ag['both'] / cells:.2f} % | {ag['rms']:.3f} | {ag['max']} | "
-                   f"{ag['only_pl']} cells{fmt_e(ag['only_pl_edge'])} | {ag['only_ort']} cells"
-                   f"{fmt_e(ag['only_ort_edge'])} |")
+        out.append(
+            f"| {cells / 1e6:.1f} MP | {100 * ag['both'] / cells:.2f} % | {ag['rms']:.3f} | {ag['max']} | "
+            f"{ag['only_pl']} cells{fmt_e(ag['only_pl_edge'])} | {ag['only_ort']} cells"
+            f"{fmt_e(ag['only_ort_edge'])} |"
+        )
     if occ_rows:
         cells, med, ratio, ratio_off, peak, hidden, hid, filled, exact, dz, dz_in, same_grid, nz = occ_rows[0]
-        out += ["", f"Occlusion masking at the nominal size ({cells / 1e6:.1f} MP): photolib on and off against "
-                f"orthority (which has no occlusion option).", "",
-                "| tool | MP/s | time / orthority | peak RSS | hidden cells masked | cells tested exactly |",
-                "|---|---|---|---|---|---|",
-                f"| photolib, occlusion masking on | {cells / 1e6 / med['pl']:.1f} | {_ratio(ratio)} | "
-                f"{peak['pl'] / mb:.0f} MB | {hidden} ({100 * hidden / cells:.3f} %) | {exact} |",
-                f"| photolib, occlusion masking off | {cells / 1e6 / med['pl_off']:.1f} | {_ratio(ratio_off)} | "
-                f"{peak['pl_off'] / mb:.0f} MB | - | - |",
-                f"| orthority | {cells / 1e6 / med['ort']:.1f} | 1 | {peak['ort'] / mb:.0f} MB | none | - |", "",
-                f"Cells valid without masking but masked with it (hidden from the camera): {hid}; orthority fills "
-                f"{filled} of them. DEM check: orthority's bilinear DEM on the ortho grid ({'the same' if same_grid else 'NOT the same'} "
-                f"grid as its output) vs photolib's DEM at the same cell centres, {nz} cells: max |dZ| = {dz * 1000:.3f} mm "
-                f"({dz_in * 1000:.3f} mm more than one DEM cell from the grid's edge; orthority reads a DEM window without "
-                f"a margin, so its bilinear warp can differ in the outermost cells)."]
+        out += [
+            "",
+            f"Occlusion masking at the nominal size ({cells / 1e6:.1f} MP): photolib on and off against "
+            f"orthority (which has no occlusion option).",
+            "",
+            "| tool | MP/s | time / orthority | peak RSS | hidden cells masked | cells tested exactly |",
+            "|---|---|---|---|---|---|",
+            f"| photolib, occlusion masking on | {cells / 1e6 / med['pl']:.1f} | {_ratio(ratio)} | "
+            f"{peak['pl'] / mb:.0f} MB | {hidden} ({100 * hidden / cells:.3f} %) | {exact} |",
+            f"| photolib, occlusion masking off | {cells / 1e6 / med['pl_off']:.1f} | {_ratio(ratio_off)} | "
+            f"{peak['pl_off'] / mb:.0f} MB | - | - |",
+            f"| orthority | {cells / 1e6 / med['ort']:.1f} | 1 | {peak['ort'] / mb:.0f} MB | none | - |",
+            "",
+            f"Cells valid without masking but masked with it (hidden from the camera): {hid}; orthority fills "
+            f"{filled} of them. DEM check: orthority's bilinear DEM on the ortho grid ({'the same' if same_grid else 'NOT the same'} "
+            f"grid as its output) vs photolib's DEM at the same cell centres, {nz} cells: max |dZ| = {dz * 1000:.3f} mm "
+            f"({dz_in * 1000:.3f} mm more than one DEM cell from the grid's edge; orthority reads a DEM window without "
+            f"a margin, so its bilinear warp can differ in the outermost cells).",
+        ]
     if ridge:
         rg = ridge
         hx = f"X {rg['hidden_x'][0]:.0f} .. {rg['hidden_x'][1]:.0f} m" if rg["hidden_x"] else "none"
-        out += ["", f"Occlusion, worst case: a photo rendered by photolib.scene.synthetic_photo of "
-                f"photolib.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
-                f"from ({RIDGE['X0']:g}, {RIDGE['Y0']:g}, {RIDGE['Z0']:g}) m, vertical, {rg['px']} x {rg['px']} px of "
-                f"{RIDGE_FRAME_MM / rg['px']:.3g} mm, cell {rg['res']:.2f} m ({rg['grid'][1]} x {rg['grid'][0]}); "
-                f"\"truth\" = the ground texture the photo was rendered from.", "",
-                "| | cells | RMS vs truth (grey) |", "|---|---|---|",
-                f"| hidden from the camera (photolib: code 2, {hx}) | {rg['hidden']} "
-                f"({100 * rg['hidden'] / rg['cells']:.2f} %) | photolib: masked |",
-                f"| ... of them filled by orthority | {rg['filled']} | orthority: {rg['ort_truth_hidden']:.1f} (a ghost "
-                f"of the wall; equals photolib without masking: RMS {rg['ort_off_hidden']:.2f}, max {rg['ort_off_max']}) |",
-                f"| ... left empty by orthority | {rg['hidden'] - rg['filled']} | all within {rg['empty_edge']:.0f} px "
-                f"of the photo's edge: outside orthority's footprint polygon |",
-                f"| visible, valid in both | | photolib {rg['pl_truth_visible']:.2f}, orthority "
-                f"{rg['ort_truth_visible']:.2f} |"]
+        out += [
+            "",
+            f"Occlusion, worst case: a photo rendered by photolib.scene.synthetic_photo of "
+            f"photolib.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
+            f"from ({RIDGE['X0']:g}, {RIDGE['Y0']:g}, {RIDGE['Z0']:g}) m, vertical, {rg['px']} x {rg['px']} px of "
+            f"{RIDGE_FRAME_MM / rg['px']:.3g} mm, cell {rg['res']:.2f} m ({rg['grid'][1]} x {rg['grid'][0]}); "
+            f'"truth" = the ground texture the photo was rendered from.',
+            "",
+            "| | cells | RMS vs truth (grey) |",
+            "|---|---|---|",
+            f"| hidden from the camera (photolib: code 2, {hx}) | {rg['hidden']} "
+            f"({100 * rg['hidden'] / rg['cells']:.2f} %) | photolib: masked |",
+            f"| ... of them filled by orthority | {rg['filled']} | orthority: {rg['ort_truth_hidden']:.1f} (a ghost "
+            f"of the wall; equals photolib without masking: RMS {rg['ort_off_hidden']:.2f}, max {rg['ort_off_max']}) |",
+            f"| ... left empty by orthority | {rg['hidden'] - rg['filled']} | all within {rg['empty_edge']:.0f} px "
+            f"of the photo's edge: outside orthority's footprint polygon |",
+            f"| visible, valid in both | | photolib {rg['pl_truth_visible']:.2f}, orthority "
+            f"{rg['ort_truth_visible']:.2f} |",
+        ]
         notes.update(rg["warnings"])
-    out += ["", "Notes:", "",
-            "- The valid areas differ only along the photo's edge.  photolib resamples the whole photo area "
-            "(pixel centres at whole numbers, edges at -0.5 and W - 0.5, the edge pixels replicated); orthority's "
-            f"`cv2.remap` (OpenCV {cv2.__version__}, INTER_LINEAR, BORDER_TRANSPARENT) leaves a position alone "
-            "when its (1/32 px rounded) floor is outside 0..W-1 and replicates the last row/column beyond the last "
-            "pixel centre, so its valid area is the photo area shifted by half a pixel to the right and down: "
-            "\"valid only in photolib\" is the outer half pixel along the top and left edges (plus cells up to "
-            "about 1 px inside the edge that orthority's footprint polygon -- 400 edge points rounded to cells -- "
-            "cuts off), \"valid only in orthority\" lies up to half a pixel beyond the right and bottom edges.",
-            "- Grey differences where both are valid come from the bilinear kernels: OpenCV quantises the "
-            "position to 1/32 px and the weights to fixed point; photolib interpolates in float32 "
-            "(scipy.ndimage.map_coordinates) and rounds.  The positions themselves agree (mapping check), and "
-            "so do the DEM heights (DEM check).",
-            "- Peak memory: orthority holds the whole DEM warped onto the ortho grid (float32, 4 bytes per cell) "
-            "and the whole photo, so its peak grows with the output; photolib works in blocks of rows streamed "
-            "into the file.",
-            f"- {os.cpu_count()} cores; photolib: 2 threads (orthophoto's default); orthority: a pool of "
-            "os.cpu_count() threads over 512 x 512 tiles, GDAL_NUM_THREADS=ALL_CPUS."]
+    out += [
+        "",
+        "Notes:",
+        "",
+        "- The valid areas differ only along the photo's edge.  photolib resamples the whole photo area "
+        "(pixel centres at whole numbers, edges at -0.5 and W - 0.5, the edge pixels replicated); orthority's "
+        f"`cv2.remap` (OpenCV {cv2.__version__}, INTER_LINEAR, BORDER_TRANSPARENT) leaves a position alone "
+        "when its (1/32 px rounded) floor is outside 0..W-1 and replicates the last row/column beyond the last "
+        "pixel centre, so its valid area is the photo area shifted by half a pixel to the right and down: "
+        '"valid only in photolib" is the outer half pixel along the top and left edges (plus cells up to '
+        "about 1 px inside the edge that orthority's footprint polygon -- 400 edge points rounded to cells -- "
+        'cuts off), "valid only in orthority" lies up to half a pixel beyond the right and bottom edges.',
+        "- Grey differences where both are valid come from the bilinear kernels: OpenCV quantises the "
+        "position to 1/32 px and the weights to fixed point; photolib interpolates in float32 "
+        "(scipy.ndimage.map_coordinates) and rounds.  The positions themselves agree (mapping check), and "
+        "so do the DEM heights (DEM check).",
+        "- Peak memory: orthority holds the whole DEM warped onto the ortho grid (float32, 4 bytes per cell) "
+        "and the whole photo, so its peak grows with the output; photolib works in blocks of rows streamed "
+        "into the file.",
+        f"- {os.cpu_count()} cores; photolib: 2 threads (orthophoto's default); orthority: a pool of "
+        "os.cpu_count() threads over 512 x 512 tiles, GDAL_NUM_THREADS=ALL_CPUS.",
+    ]
     if notes:
         out += ["", "orthority warnings: " + "; ".join(sorted(notes))]
     return "\n".join(out)
@@ -515,6 +652,7 @@ def _ratio(r):
 def _version(dist):
     try:
         from importlib.metadata import version
+
         return version(dist)
     except Exception:
         return "?"

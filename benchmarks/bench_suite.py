@@ -46,9 +46,8 @@ def _slowest(output, n=5):
             m = re.match(r"\s*([\d.]+)s\s+(\w+)\s+(\S.*)$", line)
             if m:
                 rows.append((float(m.group(1)), m.group(2), m.group(3)))
-            elif rows or not line.strip():
-                if rows:
-                    break
+            elif (rows or not line.strip()) and rows:
+                break
     return rows[:n]
 
 
@@ -75,16 +74,27 @@ def run(python=None, collect_only=False, timeout=1200, extra_args=()):
     elif collect_only:
         verdict = "collection only (--quick): not a timing of the suite"
     else:
-        verdict = (f"{'under' if wall < TARGET_S else 'OVER'} {TARGET_S:.0f} s; "
-                   f"{'all passing' if code == 0 else 'NOT all passing'}")
-    lines = [f"`{shown}` at the repository root with the benchmark environment's Python; {os.cpu_count()} cores", "",
-             "| run | wall time (s) | exit status | pytest summary | target |", "|---|---|---|---|---|",
-             f"| {'collect only' if collect_only else 'whole suite'} | {wall:.1f} | {code} | {_summary_line(out)} | "
-             f"{verdict} |"]
+        verdict = (
+            f"{'under' if wall < TARGET_S else 'OVER'} {TARGET_S:.0f} s; "
+            f"{'all passing' if code == 0 else 'NOT all passing'}"
+        )
+    lines = [
+        f"`{shown}` at the repository root with the benchmark environment's Python; {os.cpu_count()} cores",
+        "",
+        "| run | wall time (s) | exit status | pytest summary | target |",
+        "|---|---|---|---|---|",
+        f"| {'collect only' if collect_only else 'whole suite'} | {wall:.1f} | {code} | {_summary_line(out)} | "
+        f"{verdict} |",
+    ]
     slow = _slowest(out)
     if slow:
-        lines += ["", "Slowest tests (pytest --durations=5; per-test time on one xdist worker):", "",
-                  "| time (s) | phase | test |", "|---|---|---|"]
+        lines += [
+            "",
+            "Slowest tests (pytest --durations=5; per-test time on one xdist worker):",
+            "",
+            "| time (s) | phase | test |",
+            "|---|---|---|",
+        ]
         lines += [f"| {s:.1f} | {phase} | `{name}` |" for s, phase, name in slow]
     if code != 0:
         tail = [ln for ln in out.splitlines() if ln.strip()][-15:]

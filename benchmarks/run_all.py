@@ -70,10 +70,20 @@ def run_one(name, quick):
         text = module.run(**kwargs)
     except Exception as err:
         tb = traceback.format_exc().strip().splitlines()[-12:]
-        return {"status": "failed", "seconds": time.perf_counter() - t, "how": how, "kwargs": repr(kwargs),
-                "text": "failed: " + f"{type(err).__name__}: {err}\n\n```\n" + "\n".join(tb) + "\n```"}
-    return {"status": "ok", "seconds": time.perf_counter() - t, "how": how, "kwargs": repr(kwargs),
-            "text": str(text).rstrip()}
+        return {
+            "status": "failed",
+            "seconds": time.perf_counter() - t,
+            "how": how,
+            "kwargs": repr(kwargs),
+            "text": "failed: " + f"{type(err).__name__}: {err}\n\n```\n" + "\n".join(tb) + "\n```",
+        }
+    return {
+        "status": "ok",
+        "seconds": time.perf_counter() - t,
+        "how": how,
+        "kwargs": repr(kwargs),
+        "text": str(text).rstrip(),
+    }
 
 
 def run_child(name, quick):
@@ -87,13 +97,16 @@ def run_child(name, quick):
             except json.JSONDecodeError:
                 break
     tail = "\n".join((proc.stdout + proc.stderr).strip().splitlines()[-12:])
-    return {"status": "failed", "text": f"failed: the benchmark process ended with status {proc.returncode}\n\n"
-                                        f"```\n{tail}\n```"}
+    return {
+        "status": "failed",
+        "text": f"failed: the benchmark process ended with status {proc.returncode}\n\n```\n{tail}\n```",
+    }
 
 
 def _version(dist):
     try:
         from importlib.metadata import version
+
         return version(dist)
     except Exception:
         return None
@@ -127,10 +140,14 @@ def header(quick):
         usable = len(os.sched_getaffinity(0))
     except AttributeError:
         usable = cores
-    packages = ", ".join(f"{d} {v}" for d in ("photolib", "numpy", "scipy", "opencv-python", "orthority",
-                                              "weitsicht", "rasterio") if (v := _version(d)))
+    packages = ", ".join(
+        f"{d} {v}"
+        for d in ("photolib", "numpy", "scipy", "opencv-python", "orthority", "weitsicht", "rasterio")
+        if (v := _version(d))
+    )
     lines = [
-        "# photolib benchmarks" + (" (--quick smoke run: small sizes, not measurements)" if quick else ""), "",
+        "# photolib benchmarks" + (" (--quick smoke run: small sizes, not measurements)" if quick else ""),
+        "",
         f"- date: {datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}",
         f"- machine: {cores} cores ({usable} usable by this process), {_cpu_model()}, "
         f"{platform.system()} {platform.release()}",
@@ -139,14 +156,19 @@ def header(quick):
     ]
     blas = os.environ.get("OPENBLAS_CORETYPE")
     if blas:
-        lines.append(f"- note: OPENBLAS_CORETYPE={blas} is set, so OpenBLAS uses its {blas} kernels instead of "
-                     "detecting the CPU; NumPy/SciPy linear-algebra timings depend on it")
-    threads = {k: os.environ[k] for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-               if k in os.environ}
+        lines.append(
+            f"- note: OPENBLAS_CORETYPE={blas} is set, so OpenBLAS uses its {blas} kernels instead of "
+            "detecting the CPU; NumPy/SciPy linear-algebra timings depend on it"
+        )
+    threads = {
+        k: os.environ[k] for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS") if k in os.environ
+    }
     if threads:
         lines.append("- thread limits: " + ", ".join(f"{k}={v}" for k, v in threads.items()))
-    lines.append("- shared machine: absolute times drift between runs; compare the ratios measured in the same "
-                 "run, and see each table for the number of repeats behind its medians")
+    lines.append(
+        "- shared machine: absolute times drift between runs; compare the ratios measured in the same "
+        "run, and see each table for the number of repeats behind its medians"
+    )
     return lines
 
 

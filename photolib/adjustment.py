@@ -8,8 +8,17 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["image_observations", "largest_ray_angle", "observation_weights", "normal_equations", "hadamard_ratio", "solve_normal_equations", "solve_symmetric_3x3",
-           "invert_symmetric_3x3", "SINGULAR_RATIO"]
+__all__ = [
+    "image_observations",
+    "largest_ray_angle",
+    "observation_weights",
+    "normal_equations",
+    "hadamard_ratio",
+    "solve_normal_equations",
+    "solve_symmetric_3x3",
+    "invert_symmetric_3x3",
+    "SINGULAR_RATIO",
+]
 
 #: Normal matrices whose Hadamard ratio det(N) / prod(diag N) is below this count as singular.
 SINGULAR_RATIO = 1e-12
@@ -105,9 +114,14 @@ def solve_symmetric_3x3(n00, n01, n02, n11, n12, n22, b0, b1, b2):
     with np.errstate(divide="ignore", invalid="ignore"):
         singular = ~(det / (n00 * n11 * n22) >= SINGULAR_RATIO)
         inv = 1.0 / det
-        x = np.stack([(c00 * b0 + c01 * b1 + c02 * b2) * inv,
-                      (c01 * b0 + c11 * b1 + c12 * b2) * inv,
-                      (c02 * b0 + c12 * b1 + c22 * b2) * inv], axis=-1)
+        x = np.stack(
+            [
+                (c00 * b0 + c01 * b1 + c02 * b2) * inv,
+                (c01 * b0 + c11 * b1 + c12 * b2) * inv,
+                (c02 * b0 + c12 * b1 + c22 * b2) * inv,
+            ],
+            axis=-1,
+        )
     if singular.any():
         x[singular] = np.nan
     return x, singular
@@ -267,8 +281,7 @@ def image_observations(xy, n):
     if xy.ndim == 2:
         xy = xy[None]
     if xy.ndim != 3 or xy.shape[1:] != (n, 2):
-        raise InputError(f"image coordinates must have shape (N, {n}, 2) or ({n}, 2) for {n} photos, "
-                         f"got {xy.shape}")
+        raise InputError(f"image coordinates must have shape (N, {n}, 2) or ({n}, 2) for {n} photos, got {xy.shape}")
     if not np.all(np.isfinite(xy)):
         raise InputError("image coordinates contain NaN or infinite values")
     return xy

@@ -15,6 +15,7 @@ cannot be used at all (a one- or two-line message on stderr, never a traceback).
 """
 
 import argparse
+import contextlib
 import csv
 import os
 import sys
@@ -74,38 +75,67 @@ stderr with the reason. Exit status: 0 all points; 1 some failed; 2 unusable inp
 
 def build_parser():
     """The argparse parser of the command line."""
-    parser = argparse.ArgumentParser(prog="python -m photolib",
-                                     description="Analytical photogrammetry, chapter 5: space intersection.")
+    parser = argparse.ArgumentParser(
+        prog="python -m photolib", description="Analytical photogrammetry, chapter 5: space intersection."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    p = sub.add_parser("intersect", help="space intersection of the points in a project file",
-                       description=_INTERSECT_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "intersect",
+        help="space intersection of the points in a project file",
+        description=_INTERSECT_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("file", metavar="FILE", help="project file (JSON)")
-    p.add_argument("--method", choices=("collinearity", "dlt"), default="collinearity",
-                   help="collinearity: iterative least squares (default); dlt: the linear DLT system")
+    p.add_argument(
+        "--method",
+        choices=("collinearity", "dlt"),
+        default="collinearity",
+        help="collinearity: iterative least squares (default); dlt: the linear DLT system",
+    )
     p.add_argument("--normalize", action="store_true", help="DLT only: solve in normalised coordinates")
-    p.add_argument("--tol", type=float, default=1e-5, help="collinearity: stop when the largest change < TOL m "
-                   "(default 1e-5, as the lecture)")
+    p.add_argument(
+        "--tol",
+        type=float,
+        default=1e-5,
+        help="collinearity: stop when the largest change < TOL m (default 1e-5, as the lecture)",
+    )
     p.add_argument("--max-iter", type=int, default=20, help="collinearity: iteration limit (default 20)")
-    p.add_argument("--sigma0", type=float, default=DEFAULT_SIGMA0_MM,
-                   help=f"a-priori sigma of an image coordinate, mm (default {DEFAULT_SIGMA0_MM}); "
-                        "scales the blunder test")
+    p.add_argument(
+        "--sigma0",
+        type=float,
+        default=DEFAULT_SIGMA0_MM,
+        help=f"a-priori sigma of an image coordinate, mm (default {DEFAULT_SIGMA0_MM}); scales the blunder test",
+    )
     p.add_argument("--points", metavar="ID", nargs="+", help="only these point ids")
 
-    m = sub.add_parser("monoplot", help="single-photo intersection with a DEM",
-                       description=_MONOPLOT_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    m = sub.add_parser(
+        "monoplot",
+        help="single-photo intersection with a DEM",
+        description=_MONOPLOT_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     m.add_argument("file", metavar="FILE", help="project file (JSON) with the photo's orientation")
     m.add_argument("--photo", required=True, metavar="ID", help="id of the photo in the project file")
     m.add_argument("--dem", required=True, metavar="DEM", help="DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif)")
-    m.add_argument("--points", metavar="CSV",
-                   help="CSV with columns point,x,y (mm); default: the file's observations on --photo")
-    m.add_argument("--method", choices=("lecture", "robust"), default="lecture",
-                   help="lecture: iterate inverse collinearity and DEM height (default); robust: march along "
-                        "the ray to the first surface crossing")
+    m.add_argument(
+        "--points", metavar="CSV", help="CSV with columns point,x,y (mm); default: the file's observations on --photo"
+    )
+    m.add_argument(
+        "--method",
+        choices=("lecture", "robust"),
+        default="lecture",
+        help="lecture: iterate inverse collinearity and DEM height (default); robust: march along "
+        "the ray to the first surface crossing",
+    )
     m.add_argument("--tol", type=float, default=0.001, help="convergence tolerance, m (default 0.001)")
     m.add_argument("--max-iter", type=int, default=50, help="lecture loop: iteration limit (default 50)")
-    m.add_argument("--interpolation", choices=("bilinear", "bicubic", "nearest"), default="bilinear",
-                   help="DEM interpolation (default bilinear)")
+    m.add_argument(
+        "--interpolation",
+        choices=("bilinear", "bicubic", "nearest"),
+        default="bilinear",
+        help="DEM interpolation (default bilinear)",
+    )
     for module in _command_modules():
         module.register(sub)
     return parser
@@ -160,8 +190,22 @@ def _intersect(args, out, err):
     if args.method == "dlt":
         header = ["point", "X", "Y", "Z", "n_photos", "max_residual", "condition"]
     else:
-        header = ["point", "X", "Y", "Z", "sigma_X", "sigma_Y", "sigma_Z", "sigma0", "redundancy", "n_photos",
-                  "iterations", "initial", "max_residual", "suspect"]
+        header = [
+            "point",
+            "X",
+            "Y",
+            "Z",
+            "sigma_X",
+            "sigma_Y",
+            "sigma_Z",
+            "sigma0",
+            "redundancy",
+            "n_photos",
+            "iterations",
+            "initial",
+            "max_residual",
+            "suspect",
+        ]
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header)
     for pid in ids:
@@ -178,27 +222,46 @@ def _intersect_group(args, photos, pts, xy, rows, failures):
     if args.method == "dlt":
         for k, pid in enumerate(pts):  # point by point, so that one bad point does not stop the rest
             try:
-                r = dlt_intersection([dlt_from_orientation(ph) for ph in photos], xy[k],
-                                     normalize=args.normalize)
+                r = dlt_intersection([dlt_from_orientation(ph) for ph in photos], xy[k], normalize=args.normalize)
             except PhotolibError as e:
                 failures[pid] = str(e)
                 continue
             X = r.ground[0]
-            rows[pid] = [pid, _csv(X[0], 4), _csv(X[1], 4), _csv(X[2], 4), str(len(photos)),
-                         _csv(float(np.abs(r.residuals[0]).max()), 6), _csv(float(r.condition[0]), 3)]
+            rows[pid] = [
+                pid,
+                _csv(X[0], 4),
+                _csv(X[1], 4),
+                _csv(X[2], 4),
+                str(len(photos)),
+                _csv(float(np.abs(r.residuals[0]).max()), 6),
+                _csv(float(r.condition[0]), 3),
+            ]
     else:
-        r = collinearity_intersection(photos, xy, errors="flag", tol=args.tol, max_iter=args.max_iter,
-                                      sigma0_prior=args.sigma0, history=False)
+        r = collinearity_intersection(
+            photos, xy, errors="flag", tol=args.tol, max_iter=args.max_iter, sigma0_prior=args.sigma0, history=False
+        )
         for k, pid in enumerate(pts):
             if r.status[k] != "ok":
                 failures[pid] = str(r.errors[k]).split(": ", 1)[-1]
                 continue
             X, s = r.ground[k], r.sigma[k]
             sus = r.suspect[k]
-            rows[pid] = [pid, _csv(X[0], 4), _csv(X[1], 4), _csv(X[2], 4), _csv(s[0], 6), _csv(s[1], 6),
-                         _csv(s[2], 6), _csv(r.sigma0[k], 6), str(r.redundancy), str(len(photos)),
-                         str(int(r.iterations[k])), r.initial_method,
-                         _csv(float(np.abs(r.residuals[k]).max()), 6), f"{sus[0]}:{sus[1]}" if sus else ""]
+            rows[pid] = [
+                pid,
+                _csv(X[0], 4),
+                _csv(X[1], 4),
+                _csv(X[2], 4),
+                _csv(s[0], 6),
+                _csv(s[1], 6),
+                _csv(s[2], 6),
+                _csv(r.sigma0[k], 6),
+                str(r.redundancy),
+                str(len(photos)),
+                str(int(r.iterations[k])),
+                r.initial_method,
+                _csv(float(np.abs(r.residuals[k]).max()), 6),
+                f"{sus[0]}:{sus[1]}" if sus else "",
+            ]
 
 
 def _read_points_csv(path):
@@ -250,8 +313,9 @@ def _monoplot(args, out, err):
     for k, pid in enumerate(ids):
         if r.converged[k]:
             X = r.ground[k]
-            writer.writerow([pid, _csv(X[0], 4), _csv(X[1], 4), _csv(X[2], 4), str(int(r.iterations[k])),
-                             "true", r.method])
+            writer.writerow(
+                [pid, _csv(X[0], 4), _csv(X[1], 4), _csv(X[2], 4), str(int(r.iterations[k])), "true", r.method]
+            )
     for k, pid in enumerate(ids):
         if not r.converged[k]:
             print(f"point {pid}: {str(r.errors[k]).split(': ', 1)[-1]}", file=err)
@@ -287,10 +351,8 @@ def main(argv=None, *, stdout=None, stderr=None):
         print(f"error: {e}", file=err)
         return EXIT_UNUSABLE
     except BrokenPipeError:  # the reader closed the pipe (e.g. `| head`): stop quietly
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:  # pragma: no cover
-            pass
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (kept open until the process exits)
         return EXIT_OK
     parser.error(f"unknown command {args.command!r}")  # pragma: no cover
     return EXIT_UNUSABLE  # pragma: no cover

@@ -36,19 +36,25 @@ Resampling: nearest; bilinear (default); bicubic = Keys' cubic convolution (a = 
 Exit status: 0 written; 2 the input cannot be used (message on stderr).
 """
 
-_RECTIFY_HELP = """\
+_RECTIFY_HELP = (
+    """\
 Object-space rectification of one photo onto a horizontal plane (lecture 5, section 5):
 the grid's cell size is the GSD (default: pixel size x (Z0 - Z) / f), its extent the
 image corners on the plane; every cell is mapped into the photo by the collinearity
 equations and resampled. The plane height is --height, or the mean height of --dem.
-""" + _COMMON
+"""
+    + _COMMON
+)
 
-_ORTHO_HELP = """\
+_ORTHO_HELP = (
+    """\
 Orthophoto of one photo on a DEM (lecture 5, section 6): as rectify, with the DEM's
 height in every cell, and ground the camera cannot see (behind ridges) masked as
 nodata instead of filled with a ghost copy of what hides it. Default area: the photo's
 footprint on the terrain; default cell size: the nominal GSD at the mean DEM height.
-""" + _COMMON
+"""
+    + _COMMON
+)
 
 
 def _positive(text):
@@ -77,28 +83,51 @@ def _add_common(p):
     p.add_argument("--image", required=True, metavar="IMG", help="the photo's image file")
     p.add_argument("--gsd", type=_positive, metavar="M", help="cell size, m (default: the nominal GSD)")
     p.add_argument("--resampling", choices=RESAMPLING, default="bilinear", help="default bilinear")
-    p.add_argument("--bounds", type=_finite, nargs=4, metavar=("XMIN", "YMIN", "XMAX", "YMAX"),
-                   help="ground area, m (default: the photo's footprint)")
-    p.add_argument("--nodata", type=_finite, metavar="V", help="value of cells without data (default 0; "
-                   "-9999 for float images); valid cells equal to it are raised by one")
+    p.add_argument(
+        "--bounds",
+        type=_finite,
+        nargs=4,
+        metavar=("XMIN", "YMIN", "XMAX", "YMAX"),
+        help="ground area, m (default: the photo's footprint)",
+    )
+    p.add_argument(
+        "--nodata",
+        type=_finite,
+        metavar="V",
+        help="value of cells without data (default 0; "
+        "-9999 for float images); valid cells equal to it are raised by one",
+    )
     p.add_argument("--out", required=True, metavar="OUT.tif", help="output GeoTIFF (a .tfw is written beside it)")
     p.add_argument("--mask", metavar="MASK.tif", help="also write the cell codes as a uint8 GeoTIFF")
 
 
 def register(subparsers):
     """Add the ``rectify`` and ``ortho`` sub-commands."""
-    r = subparsers.add_parser("rectify", help="object-space rectification onto a horizontal plane",
-                              description=_RECTIFY_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    r = subparsers.add_parser(
+        "rectify",
+        help="object-space rectification onto a horizontal plane",
+        description=_RECTIFY_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     _add_common(r)
     r.add_argument("--height", type=_finite, metavar="Z", help="plane height, m (default: mean height of --dem)")
     r.add_argument("--dem", metavar="DEM", help="DEM (.asc or .tif) whose mean height is the plane height")
-    o = subparsers.add_parser("ortho", help="orthophoto on a DEM with occlusion masking",
-                              description=_ORTHO_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    o = subparsers.add_parser(
+        "ortho",
+        help="orthophoto on a DEM with occlusion masking",
+        description=_ORTHO_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     _add_common(o)
     o.add_argument("--dem", required=True, metavar="DEM", help="DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif)")
     o.add_argument("--no-occlusion", action="store_true", help="do not mask hidden ground")
-    o.add_argument("--tolerance", type=_positive, default=1.0, metavar="M",
-                   help="depth tolerance of the visibility test, m (default 1)")
+    o.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=1.0,
+        metavar="M",
+        help="depth tolerance of the visibility test, m (default 1)",
+    )
 
 
 def _inputs(args):
@@ -149,17 +178,39 @@ def run(args, out, err):
 
             if args.height is None and dem is None:
                 raise InputError("rectify needs the plane height: give --height Z (m) or --dem DEM (its mean height)")
-            result = rectify_object_space(photo, sensor, image, height=args.height, dem=dem, gsd=args.gsd,
-                                          bounds=args.bounds, resampling=args.resampling, nodata=args.nodata,
-                                          epsg=epsg, out=target, mask_out=mask)
+            result = rectify_object_space(
+                photo,
+                sensor,
+                image,
+                height=args.height,
+                dem=dem,
+                gsd=args.gsd,
+                bounds=args.bounds,
+                resampling=args.resampling,
+                nodata=args.nodata,
+                epsg=epsg,
+                out=target,
+                mask_out=mask,
+            )
         else:
             from .ortho import orthophoto
 
-            result = orthophoto(photo, sensor, image, dem, gsd=args.gsd, bounds=args.bounds,
-                                resampling=args.resampling, occlusion=not args.no_occlusion,
-                                tolerance=args.tolerance, nodata=args.nodata, epsg=epsg, out=target, mask_out=mask)
+            result = orthophoto(
+                photo,
+                sensor,
+                image,
+                dem,
+                gsd=args.gsd,
+                bounds=args.bounds,
+                resampling=args.resampling,
+                occlusion=not args.no_occlusion,
+                tolerance=args.tolerance,
+                nodata=args.nodata,
+                epsg=epsg,
+                out=target,
+                mask_out=mask,
+            )
     except OSError as e:
         raise ImageFileError(f"cannot write '{target}': {e.strerror or e}") from None
     _report(result, out)
     return 0
-

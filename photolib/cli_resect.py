@@ -66,24 +66,47 @@ needs, collinear or coplanar GCPs for the DLT, no convergence, malformed file or
 
 def register(subparsers):
     """Add the ``resect`` command to the argparse ``subparsers``."""
-    p = subparsers.add_parser("resect", help="space resection of one photo from ground control points",
-                              description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser(
+        "resect",
+        help="space resection of one photo from ground control points",
+        description=_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("file", metavar="FILE", help="project file (JSON, see photolib.io) with the photo's camera")
     p.add_argument("--photo", required=True, metavar="ID", help="id of the photo to orient")
-    p.add_argument("--gcps", metavar="CSV", help="GCPs as CSV with columns point,x,y,X,Y,Z (mm, m); "
-                   "default: the file's control points observed on --photo")
-    p.add_argument("--method", choices=("collinearity", "dlt"), default="collinearity",
-                   help="collinearity: Gauss-Newton with the calibrated camera, >= 3 GCPs (default); "
-                        "dlt: the 11-parameter DLT, >= 6 non-coplanar GCPs, no camera needed")
+    p.add_argument(
+        "--gcps",
+        metavar="CSV",
+        help="GCPs as CSV with columns point,x,y,X,Y,Z (mm, m); default: the file's control points observed on --photo",
+    )
+    p.add_argument(
+        "--method",
+        choices=("collinearity", "dlt"),
+        default="collinearity",
+        help="collinearity: Gauss-Newton with the calibrated camera, >= 3 GCPs (default); "
+        "dlt: the 11-parameter DLT, >= 6 non-coplanar GCPs, no camera needed",
+    )
     p.add_argument("--robust", action="store_true", help="find and reject wrong GCPs (RANSAC, data snooping)")
-    p.add_argument("--initial", choices=("auto", "similarity", "dlt", "file"), default="auto",
-                   help="collinearity: initial values from the DLT and/or a 2D similarity (auto, default), "
-                        "or the photo's orientation in the file")
-    p.add_argument("--sigma0", type=float, default=DEFAULT_SIGMA0_MM,
-                   help=f"a-priori sigma of an image coordinate, mm (default {DEFAULT_SIGMA0_MM}); scales the w-test")
+    p.add_argument(
+        "--initial",
+        choices=("auto", "similarity", "dlt", "file"),
+        default="auto",
+        help="collinearity: initial values from the DLT and/or a 2D similarity (auto, default), "
+        "or the photo's orientation in the file",
+    )
+    p.add_argument(
+        "--sigma0",
+        type=float,
+        default=DEFAULT_SIGMA0_MM,
+        help=f"a-priori sigma of an image coordinate, mm (default {DEFAULT_SIGMA0_MM}); scales the w-test",
+    )
     p.add_argument("--max-iter", type=int, default=20, help="collinearity: iteration limit (default 20)")
-    p.add_argument("--threshold", type=float, default=None,
-                   help="--robust: RANSAC inlier threshold on a GCP's image residual, mm (default 20 * sigma0)")
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=None,
+        help="--robust: RANSAC inlier threshold on a GCP's image residual, mm (default 20 * sigma0)",
+    )
     p.add_argument("--seed", type=int, default=0, help="--robust: seed of the RANSAC sampling (default 0)")
 
 
@@ -119,8 +142,10 @@ def read_gcp_csv(path):
         with open(path, newline="", encoding="utf-8") as fh:
             reader = csv.DictReader(fh)
             if reader.fieldnames is None or not set(cols) <= {c.strip() for c in reader.fieldnames}:
-                raise InputError(f"{path}: the GCP CSV must have a header with the columns point,x,y,X,Y,Z "
-                                 f"(image mm, ground m); got {','.join(reader.fieldnames or [])!r}")
+                raise InputError(
+                    f"{path}: the GCP CSV must have a header with the columns point,x,y,X,Y,Z "
+                    f"(image mm, ground m); got {','.join(reader.fieldnames or [])!r}"
+                )
             ids, rows = [], []
             for line, row in enumerate(reader, start=2):
                 row = {(k or "").strip(): v for k, v in row.items()}
@@ -155,7 +180,8 @@ def _gcps_from_project(project, args):
     if not ids:
         raise ProjectFileError(
             f"{args.file}: no control points observed on photo {photo!r} ({len(project.control)} 'control' "
-            "entries); give their image coordinates under 'points' or use --gcps CSV")
+            "entries); give their image coordinates under 'points' or use --gcps CSV"
+        )
     xy = np.array([project.points[p][photo] for p in ids])
     ground = np.array([project.control[p] for p in ids])
     return ids, xy, ground
@@ -176,8 +202,10 @@ def run(args, out, err):
         raise InputError(f"--sigma0 must be positive (mm), got {args.sigma0}")
     need = MIN_POINTS[args.method] + (1 if args.robust else 0)
     if len(ids) < need:
-        raise InputError(f"--method {args.method}{' --robust' if args.robust else ''} needs at least {need} "
-                         f"GCPs, got {len(ids)} on photo {args.photo!r}")
+        raise InputError(
+            f"--method {args.method}{' --robust' if args.robust else ''} needs at least {need} "
+            f"GCPs, got {len(ids)} on photo {args.photo!r}"
+        )
     unit = project.angle_unit
     if args.method == "dlt":
         if args.initial != "auto":
@@ -201,33 +229,57 @@ def _run_collinearity(args, camera, ids, xy, ground, initial, unit, out, err):
         keep = [i for i in range(len(ids)) if ids[i] not in rejected]
         ds = data_snooping(camera, xy[keep], ground[keep], ids=[ids[i] for i in keep], **kw)
         for j in ds.rejected:
-            messages.append(f"point {j.point}: rejected by data snooping (w_{j.axis} = {j.w:.2f}, "
-                            f"critical {ds.resection.w_critical:.2f})")
+            messages.append(
+                f"point {j.point}: rejected by data snooping (w_{j.axis} = {j.w:.2f}, "
+                f"critical {ds.resection.w_critical:.2f})"
+            )
         rejected += [j.point for j in ds.rejected]
         r = ds.resection
     else:
         r = space_resection(camera, xy, ground, ids=ids, **kw)
     if r.suspect is not None:
         pid, axis, w = r.suspect
-        messages.append(f"point {pid}: suspected blunder in {axis} (w = {w:.2f}, critical {r.w_critical:.2f})"
-                        + ("" if args.robust else "; rerun with --robust to reject it"))
+        messages.append(
+            f"point {pid}: suspected blunder in {axis} (w = {w:.2f}, critical {r.w_critical:.2f})"
+            + ("" if args.robust else "; rerun with --robust to reject it")
+        )
     params = []
     for name, value, sigma, u in r.parameter_table(unit):
         d = 4 if u == "m" else (6 if u == "deg" else 8)
         params.append([name, _csv(value, d), _csv(sigma, d), u])
-    keys = [("photo", args.photo), ("method", "collinearity"), ("n_gcps", len(ids)), ("n_used", len(r.point_ids)),
-            ("redundancy", r.redundancy), ("sigma0", _csv(r.sigma0, 6)), ("sigma0_prior", _csv(r.sigma0_prior, 6)),
-            ("iterations", r.iterations), ("initial", "file" if r.initial_method == "given" else r.initial_method),
-            ("w_critical", _csv(r.w_critical, 3)), ("suspect", f"{r.suspect[0]}:{r.suspect[1]}" if r.suspect else ""),
-            ("rejected", ";".join(rejected)), ("max_residual", _csv(r.max_residual, 6))]
+    keys = [
+        ("photo", args.photo),
+        ("method", "collinearity"),
+        ("n_gcps", len(ids)),
+        ("n_used", len(r.point_ids)),
+        ("redundancy", r.redundancy),
+        ("sigma0", _csv(r.sigma0, 6)),
+        ("sigma0_prior", _csv(r.sigma0_prior, 6)),
+        ("iterations", r.iterations),
+        ("initial", "file" if r.initial_method == "given" else r.initial_method),
+        ("w_critical", _csv(r.w_critical, 3)),
+        ("suspect", f"{r.suspect[0]}:{r.suspect[1]}" if r.suspect else ""),
+        ("rejected", ";".join(rejected)),
+        ("max_residual", _csv(r.max_residual, 6)),
+    ]
     v_all = collinearity(r.photo, ground, check=False) - xy
     rows = []
     for k, pid in enumerate(ids):
         if pid in r.point_ids:
             j = r.point_ids.index(pid)
             w, rn = r.w[j], r.redundancy_numbers[j]
-            rows.append([pid, _csv(v_all[k, 0], 6), _csv(v_all[k, 1], 6), _csv(w[0], 3), _csv(w[1], 3),
-                         _csv(rn[0], 3), _csv(rn[1], 3), "used"])
+            rows.append(
+                [
+                    pid,
+                    _csv(v_all[k, 0], 6),
+                    _csv(v_all[k, 1], 6),
+                    _csv(w[0], 3),
+                    _csv(w[1], 3),
+                    _csv(rn[0], 3),
+                    _csv(rn[1], 3),
+                    "used",
+                ]
+            )
         else:
             rows.append([pid, _csv(v_all[k, 0], 6), _csv(v_all[k, 1], 6), "", "", "", "", "rejected"])
     _write_tables(out, params, keys, rows)
@@ -237,15 +289,19 @@ def _run_collinearity(args, camera, ids, xy, ground, initial, unit, out, err):
 
 
 def _ransac_messages(rr, ids):
-    return [f"point {pid}: rejected by RANSAC (image residual {rr.residual_norms[ids.index(pid)]:.4f} mm "
-            f"> threshold {rr.threshold:g} mm)" for pid in rr.outliers]
+    return [
+        f"point {pid}: rejected by RANSAC (image residual {rr.residual_norms[ids.index(pid)]:.4f} mm "
+        f"> threshold {rr.threshold:g} mm)"
+        for pid in rr.outliers
+    ]
 
 
 def _run_dlt(args, ids, xy, ground, unit, out, err):
     messages, rejected = [], []
     if args.robust:
-        rr = ransac_resection(None, xy, ground, ids=ids, method="dlt", threshold=args.threshold, seed=args.seed,
-                              sigma0_prior=args.sigma0)
+        rr = ransac_resection(
+            None, xy, ground, ids=ids, method="dlt", threshold=args.threshold, seed=args.seed, sigma0_prior=args.sigma0
+        )
         messages += _ransac_messages(rr, ids)
         rejected = list(rr.outliers)
         r = rr.resection
@@ -256,16 +312,34 @@ def _run_dlt(args, ids, xy, ground, unit, out, err):
     ad = 6 if unit == "deg" else 8
     params = [[n, _csv(conv(a), ad), "", unit] for n, a in zip(("omega", "phi", "kappa"), (d.omega, d.phi, d.kappa))]
     params += [[n, _csv(c, 4), "", "m"] for n, c in zip(("X0", "Y0", "Z0"), d.centre)]
-    params += [["x0", _csv(d.x0, 4), "", "mm"], ["y0", _csv(d.y0, 4), "", "mm"], ["f", _csv(d.f, 4), "", "mm"],
-               ["affinity", _csv(d.affinity, 6), "", "1"], ["skew", _csv(d.skew, 6), "", "mm"],
-               ["non_orthogonality", _csv(conv(math.radians(d.non_orthogonality_deg)), ad), "", unit]]
-    keys = [("photo", args.photo), ("method", "dlt"), ("n_gcps", len(ids)), ("n_used", len(r.point_ids)),
-            ("redundancy", r.redundancy), ("sigma0", _csv(r.sigma0, 6)), ("sigma0_prior", _csv(args.sigma0, 6)),
-            ("iterations", ""), ("initial", ""), ("w_critical", ""), ("suspect", ""), ("rejected", ";".join(rejected)),
-            ("max_residual", _csv(float(np.abs(r.residuals).max()), 6))]
+    params += [
+        ["x0", _csv(d.x0, 4), "", "mm"],
+        ["y0", _csv(d.y0, 4), "", "mm"],
+        ["f", _csv(d.f, 4), "", "mm"],
+        ["affinity", _csv(d.affinity, 6), "", "1"],
+        ["skew", _csv(d.skew, 6), "", "mm"],
+        ["non_orthogonality", _csv(conv(math.radians(d.non_orthogonality_deg)), ad), "", unit],
+    ]
+    keys = [
+        ("photo", args.photo),
+        ("method", "dlt"),
+        ("n_gcps", len(ids)),
+        ("n_used", len(r.point_ids)),
+        ("redundancy", r.redundancy),
+        ("sigma0", _csv(r.sigma0, 6)),
+        ("sigma0_prior", _csv(args.sigma0, 6)),
+        ("iterations", ""),
+        ("initial", ""),
+        ("w_critical", ""),
+        ("suspect", ""),
+        ("rejected", ";".join(rejected)),
+        ("max_residual", _csv(float(np.abs(r.residuals).max()), 6)),
+    ]
     v_all = dlt_projection(r.params, ground) - xy
-    rows = [[pid, _csv(v_all[k, 0], 6), _csv(v_all[k, 1], 6), "", "", "", "",
-             "used" if pid in r.point_ids else "rejected"] for k, pid in enumerate(ids)]
+    rows = [
+        [pid, _csv(v_all[k, 0], 6), _csv(v_all[k, 1], 6), "", "", "", "", "used" if pid in r.point_ids else "rejected"]
+        for k, pid in enumerate(ids)
+    ]
     _write_tables(out, params, keys, rows)
     for m in messages:
         print(m, file=err)

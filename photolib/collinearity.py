@@ -184,8 +184,9 @@ def ground_jacobian(photo, ground, *, check=True):
         _require_in_front(photo, g)
     flat = g.reshape(-1, 3)
     args = _ground_args(photo)
-    out = _chunked(lambda X, Y, Z: _gen.collinearity_ground_jacobian(X, Y, Z, *args), flat,
-                   np.empty((flat.shape[0], 8)))
+    out = _chunked(
+        lambda X, Y, Z: _gen.collinearity_ground_jacobian(X, Y, Z, *args), flat, np.empty((flat.shape[0], 8))
+    )
     lead = g.shape[:-1]
     return out[:, :2].reshape(lead + (2,)), out[:, 2:].reshape(lead + (2, 3))
 
@@ -215,8 +216,7 @@ def eop_jacobian(photo, ground, *, check=True):
     flat = g.reshape(-1, 3)
     c = photo.camera
     args = (photo.X0, photo.Y0, photo.Z0, photo.omega, photo.phi, photo.kappa, c.x0, c.y0, c.f)
-    out = _chunked(lambda X, Y, Z: _gen.collinearity_eop_jacobian(X, Y, Z, *args), flat,
-                   np.empty((flat.shape[0], 14)))
+    out = _chunked(lambda X, Y, Z: _gen.collinearity_eop_jacobian(X, Y, Z, *args), flat, np.empty((flat.shape[0], 14)))
     lead = g.shape[:-1]
     return out[:, :2].reshape(lead + (2,)), out[:, 2:].reshape(lead + (2, 6))
 

@@ -44,12 +44,26 @@ import numpy as np
 from scipy import linalg
 from skimage import transform as sktransform
 
-from .adjustment import (SINGULAR_RATIO, baarda_w_test, data_snooping_suspect, hadamard_ratio, observation_weights,
-                         w_critical)
+from .adjustment import (
+    SINGULAR_RATIO,
+    baarda_w_test,
+    data_snooping_suspect,
+    hadamard_ratio,
+    observation_weights,
+    w_critical,
+)
 from .collinearity import collinearity, depth, eop_jacobian
 from .dlt import DltParameters, dlt_projection, normalization_2d, normalization_3d
-from .errors import (BehindCameraError, ConvergenceError, CriticalConfigurationError, GeometryError,
-                     InputError, InsufficientControlError, PhotolibError, SingularSystemError)
+from .errors import (
+    BehindCameraError,
+    ConvergenceError,
+    CriticalConfigurationError,
+    GeometryError,
+    InputError,
+    InsufficientControlError,
+    PhotolibError,
+    SingularSystemError,
+)
 from .intersection import DEFAULT_SIGMA0_MM
 from .orientation import Camera, Photo
 from .rotation import angles_from_matrix
@@ -96,6 +110,7 @@ DLT_PLANARITY_TOL = 1e-3
 
 # ----------------------------------------------------------------------------- input checks
 
+
 def _ids(ids, n):
     if ids is None:
         return [str(i + 1) for i in range(n)]
@@ -119,8 +134,9 @@ def _array(a, width, name):
         raise InputError(f"{name} must have shape (N, {width}), got {arr.shape}")
     bad = ~np.isfinite(arr).all(axis=1)
     if np.any(bad):
-        raise InputError(f"{name} contain NaN or infinite values (row {int(np.flatnonzero(bad)[0])}); "
-                         "remove or fix those points")
+        raise InputError(
+            f"{name} contain NaN or infinite values (row {int(np.flatnonzero(bad)[0])}); remove or fix those points"
+        )
     return arr
 
 
@@ -129,15 +145,19 @@ def _gcps(xy, ground, ids, method, ground_width=3):
     xy = _array(xy, 2, "image coordinates")
     ground = _array(ground, ground_width, "ground coordinates")
     if xy.shape[0] != ground.shape[0]:
-        raise InputError(f"{xy.shape[0]} image points but {ground.shape[0]} ground points; "
-                         "give both for every control point, in the same order")
+        raise InputError(
+            f"{xy.shape[0]} image points but {ground.shape[0]} ground points; "
+            "give both for every control point, in the same order"
+        )
     need = MIN_POINTS[method]
     if xy.shape[0] < need:
-        what = {"projective": "the 2D projective transformation", "collinearity": "space resection",
-                "dlt": "the DLT"}[method]
+        what = {"projective": "the 2D projective transformation", "collinearity": "space resection", "dlt": "the DLT"}[
+            method
+        ]
         raise InsufficientControlError(
             f"{what} needs at least {need} control points, got {xy.shape[0]}"
-            + ("; use space resection with a calibrated camera (3 GCPs) instead" if method == "dlt" else ""))
+            + ("; use space resection with a calibrated camera (3 GCPs) instead" if method == "dlt" else "")
+        )
     return xy, ground, _ids(ids, xy.shape[0])
 
 
@@ -153,7 +173,8 @@ def _require_not_collinear(points, what):
     if s[0] == 0 or s[1] < COLLINEAR_RATIO:
         raise CriticalConfigurationError(
             f"the {what} are collinear (or coincide): they do not fix the orientation about their line; "
-            "use control points spread over the photo")
+            "use control points spread over the photo"
+        )
 
 
 def _estimate(cls, src, dst):
@@ -166,6 +187,7 @@ def _estimate(cls, src, dst):
 
 
 # ----------------------------------------------------------------------------- 2D projective transformation
+
 
 @dataclass
 class ProjectiveTransformation:
@@ -282,7 +304,8 @@ def projective_transformation(xy, ground, *, ids=None):
     if sv[7] < 1e-9 * sv[0]:
         raise CriticalConfigurationError(
             "the GCPs do not fix a 2D projective transformation: they are collinear, or three of four lie "
-            "on a line (in the image or on the ground); use 4 or more points spread over the photo")
+            "on a line (in the image or on the ground); use 4 or more points spread over the photo"
+        )
     t = _estimate(sktransform.ProjectiveTransform, xy, XY)
     if t is None:  # pragma: no cover - excluded by the singular-value test
         raise CriticalConfigurationError("scikit-image could not estimate the projective transformation")
@@ -295,9 +318,16 @@ def projective_transformation(xy, ground, *, ids=None):
     else:
         plane, plane_rms = np.array([np.nan, 0.0, 0.0]), float("nan")
     return ProjectiveTransformation(
-        matrix=H, parameters=np.concatenate([H[0], H[1], H[2, :2]]), residuals=v,
-        rms=float(np.sqrt(np.mean(np.sum(v ** 2, axis=1)))), redundancy=2 * len(xy) - 8,
-        design_singular_values=sv, plane=plane, plane_rms=plane_rms, point_ids=ids)
+        matrix=H,
+        parameters=np.concatenate([H[0], H[1], H[2, :2]]),
+        residuals=v,
+        rms=float(np.sqrt(np.mean(np.sum(v**2, axis=1)))),
+        redundancy=2 * len(xy) - 8,
+        design_singular_values=sv,
+        plane=plane,
+        plane_rms=plane_rms,
+        point_ids=ids,
+    )
 
 
 def _projective_design_singular_values(xy, XY):
@@ -382,13 +412,19 @@ def relief_displacement_error(transform, xy, ground, *, ids=None):
     rect = transform.apply(xy)
     err = rect - g[:, :2]
     dist = np.hypot(err[:, 0], err[:, 1])
-    return ReliefDisplacementCheck(rectified=rect, error=err, distance=dist,
-                                   height_above_plane=g[:, 2] - transform.plane_height(g[:, :2]),
-                                   rms=float(np.sqrt(np.mean(dist ** 2))) if len(dist) else float("nan"),
-                                   max=float(dist.max()) if len(dist) else float("nan"), point_ids=ids)
+    return ReliefDisplacementCheck(
+        rectified=rect,
+        error=err,
+        distance=dist,
+        height_above_plane=g[:, 2] - transform.plane_height(g[:, :2]),
+        rms=float(np.sqrt(np.mean(dist**2))) if len(dist) else float("nan"),
+        max=float(dist.max()) if len(dist) else float("nan"),
+        point_ids=ids,
+    )
 
 
 # ----------------------------------------------------------------------------- DLT from control points
+
 
 @dataclass
 class DltResection:
@@ -442,7 +478,7 @@ class DltResection:
     @property
     def rms(self):
         """RMS image residual per coordinate, mm."""
-        return float(np.sqrt(np.mean(self.residuals ** 2)))
+        return float(np.sqrt(np.mean(self.residuals**2)))
 
     def decompose(self, name=None):
         """:func:`decompose_dlt` of the parameters, checked against the GCPs (they must be in front)."""
@@ -451,7 +487,8 @@ class DltResection:
         if np.all(q > 0):
             raise GeometryError(
                 "the DLT decomposes into a camera that sees the GCPs from behind: the image axes are "
-                "mirrored (left-handed image coordinates?); check the sign of x or y")
+                "mirrored (left-handed image coordinates?); check the sign of x or y"
+            )
         return d
 
 
@@ -508,13 +545,15 @@ def dlt_resection(xy, ground, *, ids=None, name="photo", planarity_tol=DLT_PLANA
     xy, g, ids = _gcps(xy, ground, ids, "dlt")
     s = _spread(g)
     if s[0] == 0 or s[1] < COLLINEAR_RATIO:
-        raise CriticalConfigurationError("the GCPs are collinear: the DLT is undetermined; "
-                                         "use control points spread over the photo and in height")
+        raise CriticalConfigurationError(
+            "the GCPs are collinear: the DLT is undetermined; use control points spread over the photo and in height"
+        )
     if s[2] < planarity_tol:
         raise CriticalConfigurationError(
             f"the GCPs are coplanar (height spread / horizontal spread = {s[2]:.2g} < {planarity_tol:g}): "
             "the DLT is undetermined for points in one plane; use space resection with a calibrated "
-            "camera, or the 2D projective transformation for flat terrain")
+            "camera, or the 2D projective transformation for flat terrain"
+        )
     _require_not_collinear(xy, "image points")
     Ti, Tg = normalization_2d(xy), normalization_3d(g)
     a = np.column_stack([xy, np.ones(len(xy))]) @ Ti.T
@@ -529,9 +568,21 @@ def dlt_resection(xy, ground, *, ids=None, name="photo", planarity_tol=DLT_PLANA
     params = DltParameters.from_matrix(P, name=name)
     v = dlt_projection(params, g) - xy
     r = 2 * len(g) - 11
-    s0 = float(np.sqrt(np.sum(v ** 2) / r)) if r > 0 else float("nan")
-    return DltResection(params=params, A=A, singular_values=sv, P_normalized=Pn, T_image=Ti, T_ground=Tg,
-                        residuals=v, redundancy=r, sigma0=s0, planarity=float(s[2]), point_ids=ids, ground=g)
+    s0 = float(np.sqrt(np.sum(v**2) / r)) if r > 0 else float("nan")
+    return DltResection(
+        params=params,
+        A=A,
+        singular_values=sv,
+        P_normalized=Pn,
+        T_image=Ti,
+        T_ground=Tg,
+        residuals=v,
+        redundancy=r,
+        sigma0=s0,
+        planarity=float(s[2]),
+        point_ids=ids,
+        ground=g,
+    )
 
 
 @dataclass
@@ -593,8 +644,7 @@ class DltDecomposition:
 
     def photo(self, camera=None):
         """A :class:`Photo` with this exterior orientation and ``camera`` (default :attr:`camera`)."""
-        return Photo(camera or self.camera, self.omega, self.phi, self.kappa, *self.centre, unit="rad",
-                     name=self.name)
+        return Photo(camera or self.camera, self.omega, self.phi, self.kappa, *self.centre, unit="rad", name=self.name)
 
 
 def decompose_dlt(params, *, name=None):
@@ -646,8 +696,10 @@ def decompose_dlt(params, *, name=None):
     H = P[:, :3]
     rows = np.linalg.norm(H, axis=1)
     if np.any(rows == 0) or abs(np.linalg.det(H / rows[:, None])) < 1e-10:
-        raise GeometryError("the DLT matrix has a singular left 3 x 3 block: no finite perspective centre "
-                            "(a parallel projection?); the parameters cannot be decomposed")
+        raise GeometryError(
+            "the DLT matrix has a singular left 3 x 3 block: no finite perspective centre "
+            "(a parallel projection?); the parameters cannot be decomposed"
+        )
     C = -np.linalg.solve(H, P[:, 3])
     R, Q = linalg.rq(H)
     S = np.diag([-np.sign(R[0, 0]), -np.sign(R[1, 1]), np.sign(R[2, 2])])
@@ -659,12 +711,25 @@ def decompose_dlt(params, *, name=None):
     a = K[1, 1] / K[0, 0]
     c = K[0, 1]
     omega, phi, kappa = (float(v) for v in angles_from_matrix(M, "rad"))
-    return DltDecomposition(x0=float(K[0, 2]), y0=float(K[1, 2]), f=float(f), affinity=float(a), skew=float(c),
-                            non_orthogonality_deg=math.degrees(math.atan2(c, a * f)), K=K, M=M, omega=omega,
-                            phi=phi, kappa=kappa, centre=C, name=name or label)
+    return DltDecomposition(
+        x0=float(K[0, 2]),
+        y0=float(K[1, 2]),
+        f=float(f),
+        affinity=float(a),
+        skew=float(c),
+        non_orthogonality_deg=math.degrees(math.atan2(c, a * f)),
+        K=K,
+        M=M,
+        omega=omega,
+        phi=phi,
+        kappa=kappa,
+        centre=C,
+        name=name or label,
+    )
 
 
 # ----------------------------------------------------------------------------- space resection
+
 
 @dataclass
 class ResectionInitialValues:
@@ -742,13 +807,14 @@ def similarity_initial_values(camera, xy, ground):
     src = xy - [camera.x0, camera.y0]
     t = _estimate(sktransform.SimilarityTransform, src, g[:, :2])
     if t is None or not np.isfinite(t.scale) or t.scale <= 0:
-        raise CriticalConfigurationError("the GCPs coincide in the image or on the ground: no similarity "
-                                         "transformation (and no resection) is possible")
+        raise CriticalConfigurationError(
+            "the GCPs coincide in the image or on the ground: no similarity "
+            "transformation (and no resection) is possible"
+        )
     s, kappa = float(t.scale), float(t.rotation)
     X0, Y0 = (float(v) for v in t.translation)
     p = np.array([0.0, 0.0, _wrap(kappa), X0, Y0, s * camera.f + float(g[:, 2].mean())])
-    return ResectionInitialValues(parameters=p, method="similarity", scale=s,
-                                  residuals=t(src) - g[:, :2])
+    return ResectionInitialValues(parameters=p, method="similarity", scale=s, residuals=t(src) - g[:, :2])
 
 
 def dlt_initial_values(xy, ground, *, ids=None, planarity_tol=DLT_PLANARITY_TOL):
@@ -784,8 +850,13 @@ def dlt_initial_values(xy, ground, *, ids=None, planarity_tol=DLT_PLANARITY_TOL)
     """
     r = dlt_resection(xy, ground, ids=ids, planarity_tol=planarity_tol)
     d = r.decompose()
-    return ResectionInitialValues(parameters=np.array([d.omega, d.phi, d.kappa, *d.centre]), method="dlt",
-                                  scale=float("nan"), residuals=r.residuals, dlt=r)
+    return ResectionInitialValues(
+        parameters=np.array([d.omega, d.phi, d.kappa, *d.centre]),
+        method="dlt",
+        scale=float("nan"),
+        residuals=r.residuals,
+        dlt=r,
+    )
 
 
 @dataclass
@@ -933,17 +1004,20 @@ class SpaceResection:
         if unit not in ("deg", "rad"):
             raise InputError(f"unit must be 'deg' or 'rad', got {unit!r}")
         conv = math.degrees if unit == "deg" else float
-        rows = [(n, conv(v), conv(s), unit) for n, v, s in zip(PARAMETER_NAMES[:3], self.parameters[:3],
-                                                               self.sigma[:3])]
-        rows += [(n, float(v), float(s), "m") for n, v, s in zip(PARAMETER_NAMES[3:], self.parameters[3:],
-                                                                 self.sigma[3:])]
+        rows = [
+            (n, conv(v), conv(s), unit) for n, v, s in zip(PARAMETER_NAMES[:3], self.parameters[:3], self.sigma[:3])
+        ]
+        rows += [
+            (n, float(v), float(s), "m") for n, v, s in zip(PARAMETER_NAMES[3:], self.parameters[3:], self.sigma[3:])
+        ]
         return rows
 
 
 def _check_camera(camera):
     if not isinstance(camera, Camera):
-        raise InputError(f"camera must be a photolib Camera (the calibrated interior orientation), "
-                         f"got {type(camera).__name__}")
+        raise InputError(
+            f"camera must be a photolib Camera (the calibrated interior orientation), got {type(camera).__name__}"
+        )
 
 
 def _wrap(a):
@@ -963,8 +1037,10 @@ def _gauss_newton(camera, xy, ground, p0, pw, *, tol, tol_angle, max_iter, max_h
     behind = depth(photo, ground) >= 0
     if np.any(behind):
         bad = [ids[i] for i in np.flatnonzero(behind)]
-        raise BehindCameraError(f"the initial values put GCP(s) {', '.join(bad)} behind the camera; "
-                                "give better initial values (e.g. Z0 above the ground, the right kappa)")
+        raise BehindCameraError(
+            f"the initial values put GCP(s) {', '.join(bad)} behind the camera; "
+            "give better initial values (e.g. Z0 above the ground, the right kappa)"
+        )
     v = collinearity(photo, ground, check=False).ravel() - obs
     cost = float(v @ (pw * v))
     steps = []
@@ -977,7 +1053,8 @@ def _gauss_newton(camera, xy, ground, p0, pw, *, tol, tol_angle, max_iter, max_h
             raise SingularSystemError(
                 f"in iteration {it} the normal matrix of the resection is singular: the GCPs do not fix the "
                 "orientation (collinear points, points on the 'danger cylinder', or an iteration that wandered "
-                "off from poor initial values); add GCPs elsewhere in the photo or give better initial values")
+                "off from poor initial values); add GCPs elsewhere in the photo or give better initial values"
+            )
         dp = np.linalg.solve(N, A.T @ (pw * l))
         small = bool(np.all(np.abs(dp[:3]) < tol_angle) and np.all(np.abs(dp[3:]) < tol))
         scale, accepted, reason = 1.0, False, ""
@@ -997,17 +1074,31 @@ def _gauss_newton(camera, xy, ground, p0, pw, *, tol, tol_angle, max_iter, max_h
         if not accepted:
             exc = BehindCameraError if "behind" in reason else ConvergenceError
             part = f"even 1/{2 ** int(max_halvings)} of the correction" if max_halvings else "the correction"
-            raise exc(f"the resection diverges: in iteration {it} {part} {reason}; "
-                      "check the GCPs for blunders or give better initial values")
+            raise exc(
+                f"the resection diverges: in iteration {it} {part} {reason}; "
+                "check the GCPs for blunders or give better initial values"
+            )
         if keep:
-            steps.append(ResectionStep(iteration=it, previous=p.copy(), A=A, l=l, correction=dp,
-                                       step_scale=scale, estimate=cand.copy(), cost=cost_c))
+            steps.append(
+                ResectionStep(
+                    iteration=it,
+                    previous=p.copy(),
+                    A=A,
+                    l=l,
+                    correction=dp,
+                    step_scale=scale,
+                    estimate=cand.copy(),
+                    cost=cost_c,
+                )
+            )
         p, photo, cost = cand, cphoto, cost_c
         if small:  # a full correction below the thresholds (a halved one does not count)
             return p, steps, it
-    raise ConvergenceError(f"the resection did not converge within {max_iter} iterations (last correction "
-                           f"{np.abs(dp[:3]).max():.2g} rad, {np.abs(dp[3:]).max():.2g} m); "
-                           "check the GCPs or raise max_iter")
+    raise ConvergenceError(
+        f"the resection did not converge within {max_iter} iterations (last correction "
+        f"{np.abs(dp[:3]).max():.2g} rad, {np.abs(dp[3:]).max():.2g} m); "
+        "check the GCPs or raise max_iter"
+    )
 
 
 def _precision(camera, xy, ground, p, pw, sigma0_prior, alpha, ids):
@@ -1027,14 +1118,38 @@ def _precision(camera, xy, ground, p, pw, sigma0_prior, alpha, ids):
     k = int(data_snooping_suspect(w, crit)) if r >= 2 else -1
     if k >= 0:
         suspect = (ids[k // 2], "xy"[k % 2], float(w[k]))
-    return dict(residuals=v.reshape(n, 2), redundancy=r, sigma0=s0, cofactor=Q, covariance=cov,
-                sigma=np.sqrt(np.diag(cov)), redundancy_numbers=rnum.reshape(n, 2), w=w.reshape(n, 2),
-                w_critical=crit, suspect=suspect)
+    return dict(
+        residuals=v.reshape(n, 2),
+        redundancy=r,
+        sigma0=s0,
+        cofactor=Q,
+        covariance=cov,
+        sigma=np.sqrt(np.diag(cov)),
+        redundancy_numbers=rnum.reshape(n, 2),
+        w=w.reshape(n, 2),
+        w_critical=crit,
+        suspect=suspect,
+    )
 
 
-def space_resection(camera, xy, ground, *, ids=None, name="photo", initial="auto", weights=None,
-                    sigma0_prior=DEFAULT_SIGMA0_MM, tol=1e-5, tol_angle=1e-8, max_iter=20, alpha=0.001,
-                    max_halvings=8, planarity_tol=DLT_PLANARITY_TOL, history=True):
+def space_resection(
+    camera,
+    xy,
+    ground,
+    *,
+    ids=None,
+    name="photo",
+    initial="auto",
+    weights=None,
+    sigma0_prior=DEFAULT_SIGMA0_MM,
+    tol=1e-5,
+    tol_angle=1e-8,
+    max_iter=20,
+    alpha=0.001,
+    max_halvings=8,
+    planarity_tol=DLT_PLANARITY_TOL,
+    history=True,
+):
     """Space resection by the collinearity equations: the exterior orientation from >= 3 GCPs.
 
     The collinearity equations x = F(omega, phi, kappa, X0, Y0, Z0), y = G(...) of every GCP are
@@ -1126,8 +1241,11 @@ def space_resection(camera, xy, ground, *, ids=None, name="photo", initial="auto
                 tried["dlt"] = f"skipped: needs {MIN_POINTS['dlt']} GCPs"
                 continue
             try:
-                iv = (dlt_initial_values(xy, g, ids=ids, planarity_tol=planarity_tol) if m == "dlt"
-                      else similarity_initial_values(camera, xy, g))
+                iv = (
+                    dlt_initial_values(xy, g, ids=ids, planarity_tol=planarity_tol)
+                    if m == "dlt"
+                    else similarity_initial_values(camera, xy, g)
+                )
             except PhotolibError as e:
                 if initial != "auto":
                     raise
@@ -1143,13 +1261,25 @@ def space_resection(camera, xy, ground, *, ids=None, name="photo", initial="auto
                 raise InputError("initial values must be 6 finite numbers: omega, phi, kappa (rad), X0, Y0, Z0 (m)")
         starts.append(("given", p0))
     if not starts:
-        raise CriticalConfigurationError("no initial values could be computed: "
-                                         + "; ".join(f"{k}: {v}" for k, v in tried.items()))
+        raise CriticalConfigurationError(
+            "no initial values could be computed: " + "; ".join(f"{k}: {v}" for k, v in tried.items())
+        )
     best, first_error = None, None
     for m, p0 in starts:
         try:
-            p, steps, its = _gauss_newton(camera, xy, g, p0, pw, tol=tol, tol_angle=tol_angle, max_iter=max_iter,
-                                          max_halvings=max_halvings, ids=ids, keep=history)
+            p, steps, its = _gauss_newton(
+                camera,
+                xy,
+                g,
+                p0,
+                pw,
+                tol=tol,
+                tol_angle=tol_angle,
+                max_iter=max_iter,
+                max_halvings=max_halvings,
+                ids=ids,
+                keep=history,
+            )
         except (ConvergenceError, BehindCameraError, SingularSystemError) as e:
             tried[m] = f"{type(e).__name__}: {e}"
             first_error = first_error or e
@@ -1164,12 +1294,23 @@ def space_resection(camera, xy, ground, *, ids=None, name="photo", initial="auto
     _, method, p0, p, steps, its = best
     p = np.concatenate([_wrap(p[:3]), p[3:]])
     prec = _precision(camera, xy, g, p, pw, sigma0_prior, alpha, ids)
-    return SpaceResection(photo=_photo(camera, p, name), parameters=p, initial=np.asarray(p0, float),
-                          initial_method=method, tried=tried, iterations=its, history=steps,
-                          sigma0_prior=float(sigma0_prior), point_ids=ids, weights=pw.reshape(-1, 2), **prec)
+    return SpaceResection(
+        photo=_photo(camera, p, name),
+        parameters=p,
+        initial=np.asarray(p0, float),
+        initial_method=method,
+        tried=tried,
+        iterations=its,
+        history=steps,
+        sigma0_prior=float(sigma0_prior),
+        point_ids=ids,
+        weights=pw.reshape(-1, 2),
+        **prec,
+    )
 
 
 # ----------------------------------------------------------------------------- blunders
+
 
 @dataclass
 class Rejection:
@@ -1316,19 +1457,43 @@ def _minimal_fit(method, camera, xy, g, ids, opts):
         params = dlt_resection(xy, g, ids=ids, planarity_tol=opts["planarity_tol"]).params
         return lambda a, b: np.linalg.norm(dlt_projection(params, b) - a, axis=1)
     p0 = similarity_initial_values(camera, xy, g).parameters
-    p, _, _ = _gauss_newton(camera, xy, g, p0, np.ones(2 * len(xy)), tol=1e-4, tol_angle=1e-7, max_iter=15,
-                            max_halvings=4, ids=ids, keep=False)
+    p, _, _ = _gauss_newton(
+        camera,
+        xy,
+        g,
+        p0,
+        np.ones(2 * len(xy)),
+        tol=1e-4,
+        tol_angle=1e-7,
+        max_iter=15,
+        max_halvings=4,
+        ids=ids,
+        keep=False,
+    )
     photo = _photo(camera, p)
 
     def norms(a, b):
         res = np.linalg.norm(collinearity(photo, b, check=False) - a, axis=1)
         res[depth(photo, b) >= 0] = np.inf
         return res
+
     return norms
 
 
-def ransac_resection(camera, xy, ground, *, ids=None, method="collinearity", threshold=None, max_trials=500,
-                     seed=0, sigma0_prior=DEFAULT_SIGMA0_MM, planarity_tol=DLT_PLANARITY_TOL, **kwargs):
+def ransac_resection(
+    camera,
+    xy,
+    ground,
+    *,
+    ids=None,
+    method="collinearity",
+    threshold=None,
+    max_trials=500,
+    seed=0,
+    sigma0_prior=DEFAULT_SIGMA0_MM,
+    planarity_tol=DLT_PLANARITY_TOL,
+    **kwargs,
+):
     """RANSAC over minimal sets of GCPs: find the GCPs that disagree with the consensus, re-fit without them.
 
     Every minimal set (3 GCPs for the collinearity resection from the similarity start, 6 for the DLT)
@@ -1397,8 +1562,10 @@ def ransac_resection(camera, xy, ground, *, ids=None, method="collinearity", thr
     k = MIN_POINTS[method]
     n = len(xy)
     if n < k + 1:
-        raise InsufficientControlError(f"RANSAC with the {method} model needs at least {k + 1} GCPs (a minimal "
-                                       f"set of {k} and one to check it), got {n}")
+        raise InsufficientControlError(
+            f"RANSAC with the {method} model needs at least {k + 1} GCPs (a minimal "
+            f"set of {k} and one to check it), got {n}"
+        )
     thr = 20 * sigma0_prior if threshold is None else float(threshold)
     if not thr > 0 or int(max_trials) < 1:
         raise InputError("threshold must be positive and max_trials at least 1")
@@ -1424,8 +1591,10 @@ def ransac_resection(camera, xy, ground, *, ids=None, method="collinearity", thr
         if best is None or score > best[0]:
             best = (score, s, inl)
     if best is None or best[0][0] <= k:
-        raise GeometryError(f"RANSAC found no consensus: no minimal set of {k} GCPs agrees with any other GCP "
-                            f"within {thr:g} mm; check the GCPs, the camera, or raise the threshold")
+        raise GeometryError(
+            f"RANSAC found no consensus: no minimal set of {k} GCPs agrees with any other GCP "
+            f"within {thr:g} mm; check the GCPs, the camera, or raise the threshold"
+        )
     _, s, inl = best
     idx = np.flatnonzero(inl)
     sub_ids = [ids[i] for i in idx]
@@ -1437,12 +1606,23 @@ def ransac_resection(camera, xy, ground, *, ids=None, method="collinearity", thr
     else:
         final = space_resection(camera, xy[idx], g[idx], ids=sub_ids, sigma0_prior=sigma0_prior, **kwargs)
         norms_all = np.linalg.norm(collinearity(final.photo, g, check=False) - xy, axis=1)
-    return RansacResection(resection=final, method=method, inliers=inl, outliers=[ids[i] for i in np.flatnonzero(~inl)],
-                           best_sample=tuple(ids[i] for i in s), residual_norms=norms_all, threshold=thr,
-                           trials=trials, exhaustive=exhaustive, seed=int(seed), point_ids=ids)
+    return RansacResection(
+        resection=final,
+        method=method,
+        inliers=inl,
+        outliers=[ids[i] for i in np.flatnonzero(~inl)],
+        best_sample=tuple(ids[i] for i in s),
+        residual_norms=norms_all,
+        threshold=thr,
+        trials=trials,
+        exhaustive=exhaustive,
+        seed=int(seed),
+        point_ids=ids,
+    )
 
 
 # ----------------------------------------------------------------------------- comparison
+
 
 @dataclass
 class OrientationComparison:
@@ -1511,11 +1691,17 @@ def compare_orientation(estimated, reference, *, check_points=None):
     if check_points is not None:
         cp = _array(check_points, 3, "check points")
         diff = collinearity(pa, cp, check=False) - collinearity(pb, cp, check=False)
-        rms = float(np.sqrt(np.mean(diff ** 2)))
+        rms = float(np.sqrt(np.mean(diff**2)))
         mx = float(np.hypot(diff[:, 0], diff[:, 1]).max())
-    return OrientationComparison(angle_difference_deg=ang, rotation_angle_deg=rot, centre_difference=dc,
-                                 centre_distance=float(np.linalg.norm(dc)), image_difference=diff, image_rms=rms,
-                                 image_max=mx)
+    return OrientationComparison(
+        angle_difference_deg=ang,
+        rotation_angle_deg=rot,
+        centre_difference=dc,
+        centre_distance=float(np.linalg.norm(dc)),
+        image_difference=diff,
+        image_rms=rms,
+        image_max=mx,
+    )
 
 
 def _as_photo(obj, what):
@@ -1525,5 +1711,6 @@ def _as_photo(obj, what):
         return obj.photo()
     if isinstance(getattr(obj, "photo", None), Photo):
         return obj.photo
-    raise InputError(f"{what} orientation must be a Photo, a SpaceResection or a DltDecomposition, "
-                     f"got {type(obj).__name__}")
+    raise InputError(
+        f"{what} orientation must be a Photo, a SpaceResection or a DltDecomposition, got {type(obj).__name__}"
+    )

@@ -42,10 +42,10 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -78,11 +78,11 @@ _TAG_MODEL_TIEPOINT = 33922
 _TAG_MODEL_TRANSFORMATION = 34264
 _TAG_GEO_KEY_DIRECTORY = 34735
 _TAG_GDAL_NODATA = 42113
-_KEY_MODEL_TYPE = 1024          # GTModelTypeGeoKey: 1 projected, 2 geographic, 3 geocentric
-_KEY_RASTER_TYPE = 1025         # GTRasterTypeGeoKey: 1 PixelIsArea, 2 PixelIsPoint
-_KEY_PROJECTED_CS = 3072        # ProjectedCSTypeGeoKey: EPSG code of the projected CRS
-_KEY_PROJ_LINEAR_UNITS = 3076   # ProjLinearUnitsGeoKey: 9001 = metre
-_KEY_VERTICAL_UNITS = 4099      # VerticalUnitsGeoKey: 9001 = metre
+_KEY_MODEL_TYPE = 1024  # GTModelTypeGeoKey: 1 projected, 2 geographic, 3 geocentric
+_KEY_RASTER_TYPE = 1025  # GTRasterTypeGeoKey: 1 PixelIsArea, 2 PixelIsPoint
+_KEY_PROJECTED_CS = 3072  # ProjectedCSTypeGeoKey: EPSG code of the projected CRS
+_KEY_PROJ_LINEAR_UNITS = 3076  # ProjLinearUnitsGeoKey: 9001 = metre
+_KEY_VERTICAL_UNITS = 4099  # VerticalUnitsGeoKey: 9001 = metre
 _MODEL_TYPE_PROJECTED = 1
 _MODEL_TYPE_GEOGRAPHIC = 2
 _RASTER_PIXEL_IS_AREA = 1
@@ -202,7 +202,7 @@ class DEM:
         shape: tuple[int, int],
         nodata: float = -9999.0,
         epsg: int | None = None,
-    ) -> "DEM":
+    ) -> DEM:
         """Build a DEM by evaluating ``Z = func(X, Y)`` at the cell centres.
 
         Parameters
@@ -317,8 +317,7 @@ class DEM:
             ``np.meshgrid(x, y)`` gives the centre of every cell.
         """
         ny, nx = self.shape
-        return (self.x_origin + self.cell_size * np.arange(nx),
-                self.y_origin - self.cell_size * np.arange(ny))
+        return (self.x_origin + self.cell_size * np.arange(nx), self.y_origin - self.cell_size * np.arange(ny))
 
     def xy_of(self, row, col) -> tuple[np.ndarray, np.ndarray]:
         """Ground coordinates of (fractional) grid positions.
@@ -468,7 +467,7 @@ class DEM:
             values, out, missing = _sample_bicubic(self._padded_height_grid, rows, cols)
         return self._result([values], out, missing, masked, X, Y, outside, f"{method} height")[0]
 
-    def grid_heights(self, X) -> "GridHeights":
+    def grid_heights(self, X) -> GridHeights:
         """Bilinear heights on an axis-aligned grid with column centres ``X`` (m), row block by row block.
 
         Much faster than :meth:`height` for a regular grid such as an orthophoto's: see
@@ -563,15 +562,15 @@ class DEM:
     # ------------------------------------------------------------------ #
 
     @cached_property
-    def _height_grid(self) -> "_Grid":
+    def _height_grid(self) -> _Grid:
         return _Grid.of(self.heights)
 
     @cached_property
-    def _padded_height_grid(self) -> "_Grid":
+    def _padded_height_grid(self) -> _Grid:
         return _Grid.of(_keys_pad(_keys_pad(self.heights, axis=0), axis=1))
 
     @cached_property
-    def _gradient_grids(self) -> tuple["_Grid", "_Grid"]:
+    def _gradient_grids(self) -> tuple[_Grid, _Grid]:
         # dZ/dX along columns; dZ/dY = -dZ/d(row) / cell_size because rows run southwards.
         gx = _central_differences(self.heights, axis=1) / self.cell_size
         gy = -_central_differences(self.heights, axis=0) / self.cell_size
@@ -593,10 +592,7 @@ class DEM:
         n_bad, n = int(bad.sum()), bad.size
         first = int(np.flatnonzero(bad)[0])
         reason = "outside the domain" if out[first] else "uses a no-data cell"
-        if what.startswith("nearest"):
-            domain = "grid area (cell edges)"
-        else:
-            domain = "area between the outermost cell centres"
+        domain = "grid area (cell edges)" if what.startswith("nearest") else "area between the outermost cell centres"
         xmin, ymin, xmax, ymax = self.valid_bounds
         exmin, eymin, exmax, eymax = self.bounds
         index = np.unravel_index(first, shape) if shape else ()
@@ -640,7 +636,7 @@ class GridHeights:
     heights, shape (rows, cols), m.
     """
 
-    def __init__(self, dem: "DEM", X):
+    def __init__(self, dem: DEM, X):
         self.dem = dem
         nx = dem.shape[1]
         cols = (np.asarray(X, dtype=float) - dem.x_origin) / dem.cell_size
@@ -678,7 +674,7 @@ class _Grid:
     any_missing: bool = True
 
     @classmethod
-    def of(cls, grid: np.ndarray) -> "_Grid":
+    def of(cls, grid: np.ndarray) -> _Grid:
         missing = np.isnan(grid)
         return cls(np.ascontiguousarray(np.where(missing, 0.0, grid)), missing, bool(missing.any()))
 
@@ -746,7 +742,7 @@ def _cell_and_fraction(pos, n):
     return i0, pos - i0
 
 
-def _convolve(grid: "_Grid", r0, c0, row_weights, col_weights):
+def _convolve(grid: _Grid, r0, c0, row_weights, col_weights):
     """Sum of w_row[k] * w_col[l] * grid[r0 + k, c0 + l]; a hole counts where the weight is non-zero."""
     values = np.zeros(r0.shape)
     missing = np.zeros(r0.shape, dtype=bool)
@@ -764,7 +760,7 @@ def _convolve(grid: "_Grid", r0, c0, row_weights, col_weights):
     return values, missing
 
 
-def _sample_bilinear(grid: "_Grid", rows, cols):
+def _sample_bilinear(grid: _Grid, rows, cols):
     ny, nx = grid.values.shape
     out = ~_inside(rows, cols, 0.0, ny - 1.0, nx - 1.0)
     r0, t = _cell_and_fraction(rows, ny)
@@ -797,7 +793,7 @@ def _keys_pad(grid: np.ndarray, axis: int) -> np.ndarray:
     return np.moveaxis(np.concatenate([first[None], a, last[None]]), 0, axis)
 
 
-def _sample_bicubic(padded: "_Grid", rows, cols):
+def _sample_bicubic(padded: _Grid, rows, cols):
     ny, nx = padded.values.shape[0] - 2, padded.values.shape[1] - 2
     out = ~_inside(rows, cols, 0.0, ny - 1.0, nx - 1.0)
     r0, t = _cell_and_fraction(rows, ny)
@@ -813,8 +809,8 @@ def _central_differences(heights: np.ndarray, axis: int) -> np.ndarray:
     pad_shape = list(heights.shape)
     pad_shape[axis] = 1
     nan = np.full(pad_shape, np.nan)
-    before = np.concatenate([nan, step], axis=axis)   # f(i) - f(i-1)
-    after = np.concatenate([step, nan], axis=axis)    # f(i+1) - f(i)
+    before = np.concatenate([nan, step], axis=axis)  # f(i) - f(i-1)
+    after = np.concatenate([step, nan], axis=axis)  # f(i+1) - f(i)
     return np.where(np.isnan(before), after, np.where(np.isnan(after), before, 0.5 * (before + after)))
 
 
@@ -931,7 +927,7 @@ def read_esri_ascii(path) -> DEM:
     except UnicodeDecodeError as error:
         raise fail(f"not an ESRI ASCII grid: non-ASCII byte at offset {error.start}") from None
 
-    header: dict[str, tuple[str, int]] = {}     # key -> (value text, line number)
+    header: dict[str, tuple[str, int]] = {}  # key -> (value text, line number)
     data_start = len(lines)
     for number, line in enumerate(lines, start=1):
         tokens = line.split()
@@ -992,8 +988,9 @@ def read_esri_ascii(path) -> DEM:
     tokens = " ".join(data_lines).split()
     expected = nrows * ncols
     if len(tokens) != expected:
-        raise fail(f"expected nrows x ncols = {nrows} x {ncols} = {expected} heights after the header, "
-                   f"found {len(tokens)}")
+        raise fail(
+            f"expected nrows x ncols = {nrows} x {ncols} = {expected} heights after the header, found {len(tokens)}"
+        )
     try:
         values = np.array(tokens, dtype=np.float64)
     except ValueError:
@@ -1061,7 +1058,7 @@ def _geo_keys(values, path: Path) -> dict[int, int]:
         raise RasterFormatError(f"'{path}': GeoKeyDirectoryTag announces {count} keys but is truncated")
     keys = {}
     for i in range(count):
-        key, location, _, value = values[4 + 4 * i: 8 + 4 * i]
+        key, location, _, value = values[4 + 4 * i : 8 + 4 * i]
         if location == 0:
             keys[key] = value
     return keys
@@ -1136,8 +1133,7 @@ def read_geotiff_dem(path) -> DEM:
     transformation = tags.get(_TAG_MODEL_TRANSFORMATION)
     if transformation is not None:
         if scale is not None or tiepoint is not None:
-            raise RasterFormatError(
-                f"'{path}': has both ModelTransformationTag and ModelPixelScale/ModelTiepoint tags")
+            raise RasterFormatError(f"'{path}': has both ModelTransformationTag and ModelPixelScale/ModelTiepoint tags")
         m = np.asarray(transformation, dtype=np.float64)
         if m.size != 16:
             raise RasterFormatError(f"'{path}': ModelTransformationTag must hold 16 values, has {m.size}")
@@ -1155,8 +1151,7 @@ def read_geotiff_dem(path) -> DEM:
                 f"(33922), or ModelTransformationTag (34264)"
             )
         if len(scale) < 2 or len(tiepoint) < 6 or len(tiepoint) % 6:
-            raise RasterFormatError(
-                f"'{path}': malformed ModelPixelScaleTag {scale} or ModelTiepointTag {tiepoint}")
+            raise RasterFormatError(f"'{path}': malformed ModelPixelScaleTag {scale} or ModelTiepointTag {tiepoint}")
         if len(tiepoint) > 6:
             raise RasterFormatError(
                 f"'{path}': {len(tiepoint) // 6} tiepoints (a control-point georeference) are not supported; "

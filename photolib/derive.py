@@ -166,8 +166,7 @@ __all__ = {names!r}
 
 
 def _function_source(name, args, outputs, doc, printer):
-    replacements, reduced = sp.cse(list(outputs.values()), symbols=sp.numbered_symbols("_t"),
-                                   optimizations="basic")
+    replacements, reduced = sp.cse(list(outputs.values()), symbols=sp.numbered_symbols("_t"), optimizations="basic")
     lines = [f"def {name}({', '.join(a.name for a in args)}):", f'    """{doc}"""']
     for sym, expr in replacements:
         lines.append(f"    {sym} = {printer.doprint(expr)}")
@@ -183,8 +182,7 @@ def generate_source():
 
     Deterministic for a given SymPy version: no timestamps, fixed symbol names.
     """
-    printer = _FastNumPyPrinter({"fully_qualified_modules": True, "inline": True,
-                                 "allow_unknown_functions": False})
+    printer = _FastNumPyPrinter({"fully_qualified_modules": True, "inline": True, "allow_unknown_functions": False})
     mvals = list(m)
     ground_args = [X, Y, Z, X0, Y0, Z0, *mvals, x0, y0, f]
     eop_args = [X, Y, Z, X0, Y0, Z0, omega, phi, kappa, x0, y0, f]
@@ -192,24 +190,50 @@ def generate_source():
     F, G, Jg = ground_partials()
     Fe, Ge, Je = eop_partials()
     functions = []
-    functions.append(("collinearity_xy", _function_source(
-        "collinearity_xy", ground_args, {"x": F, "y": G},
-        "Collinearity equations F, G: image coordinates (mm) of ground points (m).", printer)))
+    functions.append(
+        (
+            "collinearity_xy",
+            _function_source(
+                "collinearity_xy",
+                ground_args,
+                {"x": F, "y": G},
+                "Collinearity equations F, G: image coordinates (mm) of ground points (m).",
+                printer,
+            ),
+        )
+    )
     gout = {"x": F, "y": G}
     for i, fn in enumerate(("x", "y")):
         for j, var in enumerate(("X", "Y", "Z")):
             gout[f"d{fn}_d{var}"] = Jg[i, j]
-    functions.append(("collinearity_ground_jacobian", _function_source(
-        "collinearity_ground_jacobian", ground_args, gout,
-        "F, G and their partials with respect to the ground point (X, Y, Z), mm/m.", printer)))
+    functions.append(
+        (
+            "collinearity_ground_jacobian",
+            _function_source(
+                "collinearity_ground_jacobian",
+                ground_args,
+                gout,
+                "F, G and their partials with respect to the ground point (X, Y, Z), mm/m.",
+                printer,
+            ),
+        )
+    )
     eout = {"x": Fe, "y": Ge}
     for i, fn in enumerate(("x", "y")):
         for j, var in enumerate(("omega", "phi", "kappa", "X0", "Y0", "Z0")):
             eout[f"d{fn}_d{var}"] = Je[i, j]
-    functions.append(("collinearity_eop_jacobian", _function_source(
-        "collinearity_eop_jacobian", eop_args, eout,
-        "F, G and their partials with respect to (omega, phi, kappa) in mm/rad and "
-        "(X0, Y0, Z0) in mm/m.", printer)))
+    functions.append(
+        (
+            "collinearity_eop_jacobian",
+            _function_source(
+                "collinearity_eop_jacobian",
+                eop_args,
+                eout,
+                "F, G and their partials with respect to (omega, phi, kappa) in mm/rad and (X0, Y0, Z0) in mm/m.",
+                printer,
+            ),
+        )
+    )
 
     names = [n for n, _ in functions]
     text = _HEADER.format(sympy_version=sp.__version__, names=names)
@@ -223,8 +247,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m photolib.derive", description=__doc__.split("\n")[0])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--write", action="store_true", help="regenerate photolib/_generated/collinearity.py")
-    group.add_argument("--check", action="store_true",
-                       help="exit with status 1 if the committed file differs from a fresh generation")
+    group.add_argument(
+        "--check", action="store_true", help="exit with status 1 if the committed file differs from a fresh generation"
+    )
     group.add_argument("--print", action="store_true", help="print the generated source to stdout")
     args = parser.parse_args(argv)
     source = generate_source()
@@ -238,8 +263,10 @@ def main(argv=None):
         return 0
     current = GENERATED_PATH.read_text(encoding="utf-8") if GENERATED_PATH.exists() else ""
     if current != source:
-        print("photolib/_generated/collinearity.py is out of date: run  python -m photolib.derive --write",
-              file=sys.stderr)
+        print(
+            "photolib/_generated/collinearity.py is out of date: run  python -m photolib.derive --write",
+            file=sys.stderr,
+        )
         return 1
     print("photolib/_generated/collinearity.py is up to date")
     return 0

@@ -79,8 +79,10 @@ class DltParameters:
         if P.shape != (3, 4):
             raise InputError(f"a DLT matrix must be 3 x 4, got {P.shape}")
         if abs(P[2, 3]) < 1e-12 * np.abs(P).max():
-            raise InputError("the DLT matrix has P[2,3] = 0: the origin lies in the camera's principal "
-                             "plane; shift the ground coordinates")
+            raise InputError(
+                "the DLT matrix has P[2,3] = 0: the origin lies in the camera's principal "
+                "plane; shift the ground coordinates"
+            )
         return cls((P / P[2, 3]).ravel()[:11], name=name)
 
     @property
@@ -377,18 +379,21 @@ def dlt_intersection(params_list, xy, *, normalize=False, min_angle_deg=MIN_INTE
     for i in range(n):
         for j in range(i + 1, n):
             if np.linalg.norm(centres[i] - centres[j]) < 1e-6 * (1 + np.abs(centres).max()):
-                raise ParallelRaysError(f"photos {names[i]!r} and {names[j]!r} have the same perspective "
-                                        "centre: their rays cannot intersect")
+                raise ParallelRaysError(
+                    f"photos {names[i]!r} and {names[j]!r} have the same perspective "
+                    "centre: their rays cannot intersect"
+                )
     angle = np.empty(xy.shape[0])
     for start in range(0, xy.shape[0], CHUNK):
-        angle[start:start + CHUNK] = _max_ray_angle(params, xy[start:start + CHUNK])
+        angle[start : start + CHUNK] = _max_ray_angle(params, xy[start : start + CHUNK])
     small = angle < min_angle_deg
     if np.any(small):
         i = int(np.flatnonzero(small)[0])
         raise ParallelRaysError(
             f"{int(small.sum())} point(s) have (nearly) parallel rays: intersection angle "
             f"{angle[i]:.3g} deg at point index {i} (minimum {min_angle_deg} deg); "
-            "use photos with a longer base or check the image coordinates")
+            "use photos with a longer base or check the image coordinates"
+        )
     T_img, T_gr = None, None
     use, obs = params, xy
     if normalize:
@@ -427,8 +432,9 @@ def dlt_intersection(params_list, xy, *, normalize=False, min_angle_deg=MIN_INTE
         sol[start:stop], bad[start:stop] = _solve_lecture_system(Puse, obs[start:stop])
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
-        raise SingularSystemError(f"the DLT normal matrix of point index {i} is singular; "
-                                  "the rays do not define a point")
+        raise SingularSystemError(
+            f"the DLT normal matrix of point index {i} is singular; the rays do not define a point"
+        )
     if normalize:
         h = np.concatenate([sol, np.ones((sol.shape[0], 1))], axis=1) @ np.linalg.inv(T_gr).T
         ground = h[:, :3] / h[:, 3:]
@@ -436,12 +442,20 @@ def dlt_intersection(params_list, xy, *, normalize=False, min_angle_deg=MIN_INTE
         ground = sol
     residuals = np.empty_like(xy)
     for start in range(0, xy.shape[0], CHUNK):
-        g = ground[start:start + CHUNK]
+        g = ground[start : start + CHUNK]
         for k, p in enumerate(params):
-            residuals[start:start + CHUNK, k] = dlt_projection(p, g) - xy[start:start + CHUNK, k]
-    return DltIntersection(ground=ground, residuals=residuals, normalized=normalize, T_image=T_img,
-                           T_ground=T_gr, names=names, intersection_angle=angle, matrices=Puse,
-                           observations=obs)
+            residuals[start : start + CHUNK, k] = dlt_projection(p, g) - xy[start : start + CHUNK, k]
+    return DltIntersection(
+        ground=ground,
+        residuals=residuals,
+        normalized=normalize,
+        T_image=T_img,
+        T_ground=T_gr,
+        names=names,
+        intersection_angle=angle,
+        matrices=Puse,
+        observations=obs,
+    )
 
 
 def _solve_lecture_system(P, xy):

@@ -29,6 +29,7 @@ Solution notebooks mark the exercise code with nbgrader's markers::
 
 import argparse
 import copy
+import functools as _functools
 import json
 import sys
 from dataclasses import dataclass
@@ -67,6 +68,7 @@ BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 
 
 # --------------------------------------------------------------------------- feedback objects
+
 
 @dataclass
 class PointFeedback:
@@ -118,6 +120,7 @@ class ExerciseReport:
 
 # --------------------------------------------------------------------------- typical mistakes
 
+
 def _as_radians_mistake(photo):
     """The photo with its angles (given in degrees) read as radians."""
     w, p, k = photo.angles_deg
@@ -132,15 +135,23 @@ def _transposed_mistake(photo):
 
 
 _MISTAKES = (
-    ("radians", "the angles are in degrees: convert them (np.radians, or unit=\"deg\") before taking sines "
-                "and cosines", lambda photos, xy: ([_as_radians_mistake(p) for p in photos], xy)),
-    ("swapped", "the photos are swapped: x', y' belong to photo 1 and x'', y'' to photo 2",
-     lambda photos, xy: (photos, xy[:, ::-1])),
-    ("transpose", "M and R = M^T are mixed up: collinearity uses M (ground -> image), inverse "
-                  "collinearity uses M^T", lambda photos, xy: ([_transposed_mistake(p) for p in photos], xy)),
+    (
+        "radians",
+        'the angles are in degrees: convert them (np.radians, or unit="deg") before taking sines and cosines',
+        lambda photos, xy: ([_as_radians_mistake(p) for p in photos], xy),
+    ),
+    (
+        "swapped",
+        "the photos are swapped: x', y' belong to photo 1 and x'', y'' to photo 2",
+        lambda photos, xy: (photos, xy[:, ::-1]),
+    ),
+    (
+        "transpose",
+        "M and R = M^T are mixed up: collinearity uses M (ground -> image), inverse collinearity uses M^T",
+        lambda photos, xy: ([_transposed_mistake(p) for p in photos], xy),
+    ),
 )
-_UNITS_HINT = ("millimetres and metres are mixed: image coordinates, x0, y0 and f are in mm, "
-               "ground coordinates in m")
+_UNITS_HINT = "millimetres and metres are mixed: image coordinates, x0, y0 and f are in mm, ground coordinates in m"
 
 
 def _solve(method, photos, xy, strict=True):
@@ -162,8 +173,11 @@ def _grade_ground_point(pid, answer, reference, tolerance):
     except (TypeError, ValueError):
         a = np.array([])
     if a.shape != (3,) or not np.all(np.isfinite(a)):
-        return None, np.nan, PointFeedback(pid, "invalid", np.nan,
-                                           "the answer must be three finite numbers (X, Y, Z) in metres")
+        return (
+            None,
+            np.nan,
+            PointFeedback(pid, "invalid", np.nan, "the answer must be three finite numbers (X, Y, Z) in metres"),
+        )
     d = float(np.linalg.norm(a - reference))
     if d <= tolerance:
         return a, d, PointFeedback(pid, "correct", d, f"correct (within {tolerance * 1000:g} mm)")
@@ -192,8 +206,9 @@ def check_points(answers, method, *, points=EXERCISE_POINTS, tolerance=0.01, tit
     """
     answers = {} if answers is None else answers
     if not isinstance(answers, dict):
-        return ExerciseReport(title, [PointFeedback(p, "invalid", np.nan,
-                              "answers must be a dict {point id: (X, Y, Z)}") for p in points])
+        return ExerciseReport(
+            title, [PointFeedback(p, "invalid", np.nan, "answers must be a dict {point id: (X, Y, Z)}") for p in points]
+        )
     answers = {str(k): v for k, v in answers.items()}
     project = load_lecture5()
     photos = [project.photos["1"], project.photos["2"]]
@@ -217,7 +232,7 @@ def check_points(answers, method, *, points=EXERCISE_POINTS, tolerance=0.01, tit
             out.append(done)
             continue
         hint = None
-        for kind, text, sol in variants:
+        for _kind, text, sol in variants:
             if np.all(np.isfinite(sol[k])) and np.linalg.norm(a - sol[k]) <= max(tolerance, 1e-3 * d):
                 hint = text
                 break
@@ -281,30 +296,29 @@ def check_exercise_5_2(answers, tolerance=0.01):
 
 _MONOPLOT_HINTS = {
     "first pass": "this is point 1 of the lecture's loop, where the ray meets the plane at the mean height: "
-                  "read the DEM height there, intersect the ray again at that height, and repeat until the "
-                  "planimetric and the height change are both below 0.001 m",
+    "read the DEM height there, intersect the ray again at that height, and repeat until the "
+    "planimetric and the height change are both below 0.001 m",
     "dem height only": "X and Y are still those of the mean-height plane and only Z was read from the DEM "
-                       "(point 2 of the loop): intersect the ray again at that height (inverse collinearity) "
-                       "and repeat until the changes are below 0.001 m",
-    "radians": "the angles are in degrees: convert them (np.radians, or unit=\"deg\") before taking sines "
-               "and cosines",
+    "(point 2 of the loop): intersect the ray again at that height (inverse collinearity) "
+    "and repeat until the changes are below 0.001 m",
+    "radians": 'the angles are in degrees: convert them (np.radians, or unit="deg") before taking sines and cosines',
     "double conversion": "the angles were converted to radians twice (or radians were passed where degrees "
-                         "are expected): photolib's Photo takes degrees by default (unit=\"deg\")",
+    'are expected): photolib\'s Photo takes degrees by default (unit="deg")',
     "transpose": "M and R = M^T are mixed up: inverse collinearity uses R = M^T to turn the image vector "
-                 "(x - x0, y - y0, -f) into a ground direction",
+    "(x - x0, y - y0, -f) into a ground direction",
     "other photo": "the exercise asks for photo {photo} with its image coordinates {coords}",
     "other coordinates": "the image coordinates do not belong to the photo: use x', y' with photo 1 and "
-                         "x'', y'' with photo 2",
+    "x'', y'' with photo 2",
     "stereo": "this is the two-photo intersection of exercise 5.2: here the height comes from the DEM, "
-              "with one photo only",
+    "with one photo only",
     "nearest": "interpolate the DEM bilinearly between the four surrounding cell centres (dem.height's "
-               "default), not the height of the nearest cell",
+    "default), not the height of the nearest cell",
     "swapped": "X and Y are swapped: X is the easting, Y the northing",
     "on ray": "your point lies on the image ray but not on the terrain: the loop stopped too early; go on "
-              "until the planimetric and the height change are both below 0.001 m",
+    "until the planimetric and the height change are both below 0.001 m",
     "on terrain": "your point lies on the terrain but not on the ray of this image point: check the ray "
-                  "(x0, y0, f, the angles) and intersect it again at each new height before the next DEM "
-                  "lookup",
+    "(x0, y0, f, the angles) and intersect it again at each new height before the next DEM "
+    "lookup",
 }
 
 
@@ -331,8 +345,7 @@ def _monoplot_variants(photo_id, photos, dem, xy, project, points):
         # a student's own loop has no visibility check and no protection against a ray leaving the DEM
         try:
             with np.errstate(all="ignore"):
-                return monoplot_lecture(ph, dem, pts, errors="flag", history=False, check_visibility=False,
-                                        **kw).ground
+                return monoplot_lecture(ph, dem, pts, errors="flag", history=False, check_visibility=False, **kw).ground
         except PhotolibError:
             return np.full((len(pts), 3), np.nan)
 
@@ -355,8 +368,9 @@ def _monoplot_variants(photo_id, photos, dem, xy, project, points):
     out.append(("other photo", loop(photos[other], xy_other)))
     out.append(("other coordinates", loop(photo, xy_other)))
     both = np.array([[project.points[q]["1"], project.points[q]["2"]] for q in points])
-    out.append(("stereo", collinearity_intersection([photos["1"], photos["2"]], both, errors="flag",
-                                                    history=False).ground))
+    out.append(
+        ("stereo", collinearity_intersection([photos["1"], photos["2"]], both, errors="flag", history=False).ground)
+    )
     out.append(("nearest", loop(photo, xy, interpolation="nearest")))
     return out
 
@@ -408,8 +422,9 @@ def check_exercise_monoplot(answers, photo="2", *, points=EXERCISE_POINTS, toler
         raise ValueError(f"photo must be '1' or '2', got {photo!r}")
     answers = {} if answers is None else answers
     if not isinstance(answers, dict):
-        return ExerciseReport(title, [PointFeedback(p, "invalid", np.nan,
-                              "answers must be a dict {point id: (X, Y, Z)}") for p in points])
+        return ExerciseReport(
+            title, [PointFeedback(p, "invalid", np.nan, "answers must be a dict {point id: (X, Y, Z)}") for p in points]
+        )
     answers = {str(k): v for k, v in answers.items()}
     if not any(answers.get(p) is not None for p in points):
         return ExerciseReport(title, [PointFeedback(p, "missing", np.nan, "not attempted") for p in points])
@@ -446,13 +461,13 @@ def check_exercise_monoplot(answers, photo="2", *, points=EXERCISE_POINTS, toler
             elif off_terrain <= tolerance and off_ray > tolerance:
                 hint = _MONOPLOT_HINTS["on terrain"]
         msg = f"off by {d:.3f} m"
-        msg += (f" -- hint: {hint}" if hint
-                else " -- check each step against the lecture's loop (points 1, 2, 3, ...)")
+        msg += f" -- hint: {hint}" if hint else " -- check each step against the lecture's loop (points 1, 2, 3, ...)"
         out.append(PointFeedback(pid, "wrong", d, msg))
     return ExerciseReport(title, out)
 
 
 # --------------------------------------------------------------------------- student copies
+
 
 def _strip_solution(source):
     """Replace every BEGIN/END SOLUTION region of a cell's source; returns (new source, changed)."""
@@ -547,20 +562,25 @@ def write_student_copies(notebook_dir=NOTEBOOK_DIR, check=False):
 
 def main(argv=None):
     """``python -m photolib.exercises [--check]``."""
-    parser = argparse.ArgumentParser(prog="python -m photolib.exercises",
-                                     description="Generate the student copies of the solution notebooks.")
+    parser = argparse.ArgumentParser(
+        prog="python -m photolib.exercises", description="Generate the student copies of the solution notebooks."
+    )
     parser.add_argument("--check", action="store_true", help="exit 1 if the student copies are out of date")
     args = parser.parse_args(argv)
     stale = write_student_copies(check=args.check)
     if args.check:
         if stale:
-            print("student copies out of date: " + ", ".join(stale) +
-                  "; run  python -m photolib.exercises", file=sys.stderr)
+            print(
+                "student copies out of date: " + ", ".join(stale) + "; run  python -m photolib.exercises",
+                file=sys.stderr,
+            )
             return 1
         print("student copies are up to date")
         return 0
-    print(f"wrote {len(stale)} student cop{'y' if len(stale) == 1 else 'ies'}" +
-          (": " + ", ".join(stale) if stale else " (all were up to date)"))
+    print(
+        f"wrote {len(stale)} student cop{'y' if len(stale) == 1 else 'ies'}"
+        + (": " + ", ".join(stale) if stale else " (all were up to date)")
+    )
     return 0
 
 
@@ -570,7 +590,6 @@ if __name__ == "__main__":
 
 # --------------------------------------------------------------------------- space resection exercise (notebook 08)
 
-import functools as _functools
 
 #: Photo of ``data/scene.json`` whose exterior orientation the resection exercise asks for.
 RESECTION_EXERCISE_PHOTO = "2"
@@ -625,10 +644,10 @@ class ResectionExercise:
 def _resection_exercise_tables():
     """Exercise data (computed once): ids, ground (N, 3), measured (row, col) (N, 2), measuring order."""
     from .collinearity import collinearity
+    from .datasets import data_path
     from .dem import read_dem
     from .io import load_project
     from .monoplot import monoplot_robust
-    from .datasets import data_path
 
     project = load_project(data_path("scene.json"))
     photo = project.photos[RESECTION_EXERCISE_PHOTO]
@@ -674,8 +693,9 @@ def resection_exercise_data():
     ids, ground, rc, measured, sensor, camera = _resection_exercise_tables()
     control = {i: tuple(float(v) for v in ground[k]) for k, i in enumerate(ids)}
     measurements = {ids[k]: (float(rc[k, 0]), float(rc[k, 1])) for k in measured}
-    return ResectionExercise(RESECTION_EXERCISE_PHOTO, camera, sensor, control, measurements,
-                             RESECTION_EXERCISE_SIGMA_PX)
+    return ResectionExercise(
+        RESECTION_EXERCISE_PHOTO, camera, sensor, control, measurements, RESECTION_EXERCISE_SIGMA_PX
+    )
 
 
 @_functools.lru_cache(maxsize=1)
@@ -685,8 +705,9 @@ def _resection_reference():
 
     ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
     xy = np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
-    r = space_resection(camera, xy, ground, ids=list(ids), history=False,
-                        sigma0_prior=RESECTION_EXERCISE_SIGMA_PX * sensor.pixel_size)
+    r = space_resection(
+        camera, xy, ground, ids=list(ids), history=False, sigma0_prior=RESECTION_EXERCISE_SIGMA_PX * sensor.pixel_size
+    )
     return r.parameters.copy(), float(r.sigma0)
 
 
@@ -719,28 +740,28 @@ def _resection_variants():
 
 _RESECTION_HINTS = {
     "right": "your orientation is a least-squares solution of the data, but another one (for example with the "
-             "camera below the terrain or turned by 180 deg): start from better initial values (Z0 above the "
-             "terrain, kappa from a 2D similarity transformation)",
+    "camera below the terrain or turned by 180 deg): start from better initial values (Z0 above the "
+    "terrain, kappa from a 2D similarity transformation)",
     "pixels": "the image coordinates must be in mm: multiply the pixel offsets from the frame centre by the pixel "
-              "size ({p:g} mm), e.g. with sensor.pixel_to_photo(row, col)",
+    "size ({p:g} mm), e.g. with sensor.pixel_to_photo(row, col)",
     "raw pixels": "the measurements are (row, col) pixel positions, origin at the top-left pixel and rows going down; "
-                  "convert them to image coordinates in mm (x right, y up, origin at the frame centre): "
-                  "x = (col + 0.5 - W/2) p, y = (H/2 - row - 0.5) p, or sensor.pixel_to_photo(row, col)",
+    "convert them to image coordinates in mm (x right, y up, origin at the frame centre): "
+    "x = (col + 0.5 - W/2) p, y = (H/2 - row - 0.5) p, or sensor.pixel_to_photo(row, col)",
     "row col swapped": "row and column are swapped: the measurements are (row, col) and x comes from the column "
-                       "(sensor.pixel_to_photo(row, col) takes the row first)",
+    "(sensor.pixel_to_photo(row, col) takes the row first)",
     "y down": "the image y axis points up: y = (H/2 - row - 0.5) p, not (row + 0.5 - H/2) p",
     "half pixel": "half a pixel off: whole pixel positions are pixel centres, so x = (col + 0.5 - W/2) p and "
-                  "y = (H/2 - row - 0.5) p (sensor.pixel_to_photo does this)",
+    "y = (H/2 - row - 0.5) p (sensor.pixel_to_photo does this)",
     "no principal point": "the principal point is missing: the collinearity equations use x - x0 and y - y0 with the "
-                          "camera's x0 = {x0:g} mm, y0 = {y0:g} mm (pass the exercise's camera)",
+    "camera's x0 = {x0:g} mm, y0 = {y0:g} mm (pass the exercise's camera)",
     "swapped XY": "X and Y of the GCPs are swapped: X is the easting (first ground coordinate), Y the northing",
     "paired by position": "image and ground coordinates are paired by position, not by GCP id: the measurements are "
-                          "listed in the order they were measured, not in the order of the control points; look "
-                          "each GCP's measurement up by its id",
+    "listed in the order they were measured, not in the order of the control points; look "
+    "each GCP's measurement up by its id",
     "without": "your orientation fits the GCPs without {pid}: use all {n} GCPs",
     "radians": "the angles are in radians: give omega, phi, kappa in degrees (np.degrees)",
     "truth": "this is the true orientation the data were made from (data/scene.json); the exercise asks for your "
-             "least-squares estimate from the GCPs, which differs from it by the measuring noise",
+    "least-squares estimate from the GCPs, which differs from it by the measuring noise",
 }
 
 
@@ -789,8 +810,14 @@ def _resection_answer(answer):
     if isinstance(answer, Photo):
         return np.array(answer.angles_deg), answer.centre, None
     if not isinstance(answer, dict):
-        return None, None, ("the answer must be a dict {'omega': deg, 'phi': deg, 'kappa': deg, "
-                            "'X0': m, 'Y0': m, 'Z0': m} (or a Photo / the result of space_resection)")
+        return (
+            None,
+            None,
+            (
+                "the answer must be a dict {'omega': deg, 'phi': deg, 'kappa': deg, "
+                "'X0': m, 'Y0': m, 'Z0': m} (or a Photo / the result of space_resection)"
+            ),
+        )
 
     def group(keys):
         have = [k for k in keys if answer.get(k) is not None]
@@ -811,7 +838,7 @@ def _resection_answer(answer):
     unknown = [k for k in answer if k not in _ANGLE_KEYS + _CENTRE_KEYS]
     problem = bad_a or bad_c
     if problem is None and angles is None and centre is None and unknown:
-        problem = (f"unknown key(s) {', '.join(map(str, unknown))}: use omega, phi, kappa (deg) and X0, Y0, Z0 (m)")
+        problem = f"unknown key(s) {', '.join(map(str, unknown))}: use omega, phi, kappa (deg) and X0, Y0, Z0 (m)"
     return angles, centre, problem
 
 
@@ -835,8 +862,9 @@ def _wrap_deg(a):
     return (np.asarray(a, dtype=float) + 180.0) % 360.0 - 180.0
 
 
-def check_exercise_resection(answer, *, angle_tolerance=RESECTION_TOLERANCE["angle_deg"],
-                             centre_tolerance=RESECTION_TOLERANCE["centre_m"]):
+def check_exercise_resection(
+    answer, *, angle_tolerance=RESECTION_TOLERANCE["angle_deg"], centre_tolerance=RESECTION_TOLERANCE["centre_m"]
+):
     """Self-check of the space resection exercise (notebook 08): the exterior orientation of photo "2".
 
     The reference is photolib's least-squares space resection (:func:`photolib.control.space_resection`)
@@ -877,7 +905,9 @@ def check_exercise_resection(answer, *, angle_tolerance=RESECTION_TOLERANCE["ang
     if problem:
         return ResectionReport(title, [PointFeedback(k, "invalid", np.nan, problem) for k in ("angles", "centre")])
     if angles is None and centre is None:
-        return ResectionReport(title, [PointFeedback(k, "missing", np.nan, "not attempted") for k in ("angles", "centre")])
+        return ResectionReport(
+            title, [PointFeedback(k, "missing", np.nan, "not attempted") for k in ("angles", "centre")]
+        )
     ref, _ = _resection_reference()
     ref_deg, ref_c = np.degrees(ref[:3]), ref[3:]
     items = []
@@ -909,9 +939,9 @@ def check_exercise_resection(answer, *, angle_tolerance=RESECTION_TOLERANCE["ang
 
 def _resection_hint(angles, centre, angle_tolerance, centre_tolerance):
     """The hint for a complete but wrong answer (angles deg, centre m)."""
+    from .datasets import data_path
     from .io import load_project
     from .orientation import Photo
-    from .datasets import data_path
 
     ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
     tol = np.concatenate([np.full(3, np.radians(angle_tolerance)), np.full(3, centre_tolerance)])
@@ -937,21 +967,33 @@ def _resection_hint(angles, centre, angle_tolerance, centre_tolerance):
     with np.errstate(all="ignore"):
         photo = Photo(camera, *p, unit="rad")
         from .collinearity import collinearity
+
         xy = np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
         v = collinearity(photo, ground, check=False) - xy
-    rms = float(np.sqrt(np.mean(v ** 2))) if np.all(np.isfinite(v)) else float("inf")
+    rms = float(np.sqrt(np.mean(v**2))) if np.all(np.isfinite(v)) else float("inf")
     sigma = RESECTION_EXERCISE_SIGMA_PX * sensor.pixel_size
     if rms > 5 * sigma:
-        return (f"your orientation leaves image residuals of {rms:.3g} mm RMS at the GCPs, far more than the "
-                f"measuring accuracy ({sigma:g} mm): check the pairing of image and ground coordinates by GCP id, "
-                "X and Y, the image coordinates (mm, x right, y up, origin at the frame centre), the units of the "
-                "angles, and that the iteration converged")
-    return (f"your orientation fits the GCPs (RMS residual {rms:.3g} mm) but is not their least-squares solution: "
-            "use all GCPs with equal weights and iterate until the corrections are negligible")
+        return (
+            f"your orientation leaves image residuals of {rms:.3g} mm RMS at the GCPs, far more than the "
+            f"measuring accuracy ({sigma:g} mm): check the pairing of image and ground coordinates by GCP id, "
+            "X and Y, the image coordinates (mm, x right, y up, origin at the frame centre), the units of the "
+            "angles, and that the iteration converged"
+        )
+    return (
+        f"your orientation fits the GCPs (RMS residual {rms:.3g} mm) but is not their least-squares solution: "
+        "use all GCPs with equal weights and iterate until the corrections are negligible"
+    )
 
 
-__all__ += ["RESECTION_EXERCISE_PHOTO", "RESECTION_EXERCISE_SIGMA_PX", "RESECTION_TOLERANCE", "ResectionExercise",
-            "resection_exercise_data", "ResectionReport", "check_exercise_resection"]
+__all__ += [
+    "RESECTION_EXERCISE_PHOTO",
+    "RESECTION_EXERCISE_SIGMA_PX",
+    "RESECTION_TOLERANCE",
+    "ResectionExercise",
+    "resection_exercise_data",
+    "ResectionReport",
+    "check_exercise_resection",
+]
 
 
 # --------------------------------------------------------------------------- rectification and orthophoto exercises
@@ -962,8 +1004,15 @@ RECTIFY_CORNERS_EXERCISE = {"photo": "2", "project": "scene.json"}
 
 #: Exercise of notebook 07: one cell of the 5 m orthophoto grid of photo 2 (cell centre of [0, 0] at
 #: (x_origin, y_origin), rows to the south), followed through the differential rectification.
-ORTHO_CELL_EXERCISE = {"photo": "2", "project": "scene.json", "x_origin": 787.5, "y_origin": 2032.5,
-                       "cell_size": 5.0, "shape": (403, 420), "cell": (250, 150)}
+ORTHO_CELL_EXERCISE = {
+    "photo": "2",
+    "project": "scene.json",
+    "x_origin": 787.5,
+    "y_origin": 2032.5,
+    "cell_size": 5.0,
+    "shape": (403, 420),
+    "cell": (250, 150),
+}
 
 _CORNER_IDS = ("UL", "UR", "LR", "LL")
 _CORNER_NAMES = {"UL": "upper left", "UR": "upper right", "LR": "lower right", "LL": "lower left"}
@@ -1028,7 +1077,7 @@ def _plane_hits(M, centre, camera_xyf, xy, Z):
     """
     x0, y0, f = camera_xyf
     xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    v = np.column_stack([xy[:, 0] - x0, xy[:, 1] - y0, np.full(len(xy), -f)]) @ np.asarray(M)   # rows: (M^T v)^T
+    v = np.column_stack([xy[:, 0] - x0, xy[:, 1] - y0, np.full(len(xy), -f)]) @ np.asarray(M)  # rows: (M^T v)^T
     with np.errstate(all="ignore"):
         t = (float(Z) - centre[2]) / v[:, 2]
         return np.column_stack([centre[0] + t * v[:, 0], centre[1] + t * v[:, 1]])
@@ -1045,20 +1094,19 @@ def _wrong(key, distance, unit, hint, fallback):
 
 
 _RECT_HINTS = {
-    "radians": "the angles are in degrees: convert them (np.radians, or unit=\"deg\") before taking sines and "
-               "cosines",
+    "radians": 'the angles are in degrees: convert them (np.radians, or unit="deg") before taking sines and cosines',
     "transpose": "M and R = M^T are mixed up: inverse collinearity turns the image vector (x - x0, y - y0, -f) "
-                 "into a ground direction with R = M^T",
+    "into a ground direction with R = M^T",
     "pixel centres": "these are the centres of the corner pixels: the image's corners are the outer corners of "
-                     "the pixel area, half a pixel further out (Sensor.corners)",
+    "the pixel area, half a pixel further out (Sensor.corners)",
     "pixels": "the corner coordinates went in as pixels: photo coordinates are in mm (pixels x pixel size, "
-              "from the image centre)",
+    "from the image centre)",
     "f in m": "f was taken in metres: x, y, x0, y0 and f all have to be in mm",
     "principal point": "the principal point is missing: the image vector is (x - x0, y - y0, -f)",
     "height zero": "that is the plane Z = 0: the lecture's plane is at the mean terrain height (dem.mean_height)",
     "swapped": "X and Y are swapped: X is the easting, Y the northing",
     "flying height": "that uses the flying height above Z = 0: the GSD needs the height above the plane, "
-                     "Z0 - Z (mean terrain height)",
+    "Z0 - Z (mean terrain height)",
     "units": "a unit is off by a factor of 1000: pixel size and f both in mm (0.5 mm and 152.14 mm), heights in m",
     "frame": "that is the width of the whole footprint (frame size x scale): the GSD is one pixel's share of it",
 }
@@ -1114,8 +1162,11 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
     title = f"exercise: corners on the mean-height plane (photo {photo_id})"
     answers = {} if answers is None else answers
     if not isinstance(answers, dict):
-        return ItemizedReport(title, [_feedback(k, "invalid", np.nan, "answers must be a dict {\"corners\": ..., "
-                                                "\"gsd\": ...}") for k in keys], labels)
+        return ItemizedReport(
+            title,
+            [_feedback(k, "invalid", np.nan, 'answers must be a dict {"corners": ..., "gsd": ...}') for k in keys],
+            labels,
+        )
     ph, sensor, dem = _scene_inputs(photo_id, RECTIFY_CORNERS_EXERCISE["project"])
     Zm = dem.mean_height
     ref = image_footprint(ph, sensor, Zm)[:, :2]
@@ -1130,19 +1181,31 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
             arr = np.asarray(corners, dtype=float)
         except (TypeError, ValueError):
             arr = None
-        if arr is not None and (arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] not in (2, 3)
-                                or not np.all(np.isfinite(arr))):
+        if arr is not None and (
+            arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] not in (2, 3) or not np.all(np.isfinite(arr))
+        ):
             arr = None
     if corners is None:
         out += [_feedback(k, "missing", np.nan, "not attempted") for k in _CORNER_IDS]
     elif arr is None:
-        out += [_feedback(k, "invalid", np.nan, "\"corners\" must be 4 rows of finite (X, Y) or (X, Y, Z) in m, "
-                          "in the order UL, UR, LR, LL") for k in _CORNER_IDS]
+        out += [
+            _feedback(
+                k,
+                "invalid",
+                np.nan,
+                '"corners" must be 4 rows of finite (X, Y) or (X, Y, Z) in m, in the order UL, UR, LR, LL',
+            )
+            for k in _CORNER_IDS
+        ]
     else:
         cam = (ph.camera.x0, ph.camera.y0, ph.camera.f)
         img = sensor.corners
-        centres = np.column_stack(sensor.pixel_to_photo(np.array([0, 0, sensor.height_px - 1, sensor.height_px - 1]),
-                                                        np.array([0, sensor.width_px - 1, sensor.width_px - 1, 0])))
+        centres = np.column_stack(
+            sensor.pixel_to_photo(
+                np.array([0, 0, sensor.height_px - 1, sensor.height_px - 1]),
+                np.array([0, sensor.width_px - 1, sensor.width_px - 1, 0]),
+            )
+        )
         half_px = np.array([[-1, 1], [1, 1], [1, -1], [-1, -1]]) * np.array(sensor.shape[::-1]) / 2.0
         variants = [
             ("radians", _plane_hits(_as_radians_mistake(ph).M, ph.centre, cam, img, Zm)),
@@ -1168,17 +1231,25 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
             hint = None
             others = [j for j in range(4) if j != k and np.hypot(*(a - ref[j])) <= tolerance]
             if others:
-                hint = (f"this is where the {_CORNER_NAMES[_CORNER_IDS[others[0]]]} image corner goes: give the "
-                        f"corners in the order upper left, upper right, lower right, lower left of the image "
-                        f"(x, y of Sensor.corners), not of the ground")
+                hint = (
+                    f"this is where the {_CORNER_NAMES[_CORNER_IDS[others[0]]]} image corner goes: give the "
+                    f"corners in the order upper left, upper right, lower right, lower left of the image "
+                    f"(x, y of Sensor.corners), not of the ground"
+                )
             for kind, sol in variants:
-                if hint is None and np.all(np.isfinite(sol[k])) and np.hypot(*(a - sol[k])) <= max(tolerance,
-                                                                                                 1e-4 * d):
+                if hint is None and np.all(np.isfinite(sol[k])) and np.hypot(*(a - sol[k])) <= max(tolerance, 1e-4 * d):
                     hint = _RECT_HINTS[kind]
             if hint is None and np.hypot(*(a[::-1] - ref[k])) <= tolerance:
                 hint = _RECT_HINTS["swapped"]
-            out.append(_wrong(key, d, "m", hint + z_note if hint else None,
-                              "check the image corner (mm), the image vector and the plane height" + z_note))
+            out.append(
+                _wrong(
+                    key,
+                    d,
+                    "m",
+                    hint + z_note if hint else None,
+                    "check the image corner (mm), the image vector and the plane height" + z_note,
+                )
+            )
 
     # ---- GSD
     g = answers.get("gsd")
@@ -1194,7 +1265,10 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
                 out.append(_feedback("gsd", "correct", d, f"correct (within {gsd_tolerance * 1000:g} mm)"))
             else:
                 p, f = sensor.pixel_size, ph.camera.f
-                near = lambda w: abs(v - w) <= max(gsd_tolerance, 1e-6 * abs(w))
+
+                def near(w):
+                    return abs(v - w) <= max(gsd_tolerance, 1e-6 * abs(w))
+
                 hint = None
                 if near(p * ph.Z0 / f):
                     hint = _RECT_HINTS["flying height"]
@@ -1202,32 +1276,32 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
                     hint = _RECT_HINTS["units"]
                 elif near(gsd * sensor.width_px) or near(gsd * sensor.height_px):
                     hint = _RECT_HINTS["frame"]
-                out.append(_wrong("gsd", d, "m", hint, "GSD = pixel size x (Z0 - Z) / f with the mean terrain "
-                                                      "height Z"))
+                out.append(
+                    _wrong("gsd", d, "m", hint, "GSD = pixel size x (Z0 - Z) / f with the mean terrain height Z")
+                )
     return ItemizedReport(title, out, labels)
 
 
 _ORTHO_KEYS = ("X", "Y", "Z", "x", "y", "row", "col")
 _ORTHO_HINTS = {
     "corner": "that is the cell's upper-left corner: x_origin, y_origin is the centre of cell [0, 0], so the "
-              "centre of [row, col] is X = x_origin + col x cell size, Y = y_origin - row x cell size",
+    "centre of [row, col] is X = x_origin + col x cell size, Y = y_origin - row x cell size",
     "swapped cell": "row and column are swapped: the column counts along X (east), the row along -Y (south)",
     "north": "rows count southwards: Y = y_origin - row x cell size",
     "mean": "that is the mean terrain height: an orthophoto takes each cell's own height from the DEM "
-            "(differential rectification)",
+    "(differential rectification)",
     "nearest": "that is the height of the nearest DEM cell: interpolate bilinearly between the four "
-               "surrounding cell centres (dem.height's default)",
+    "surrounding cell centres (dem.height's default)",
     "bicubic": "that is the bicubic height: the orthophoto uses the DEM's bilinear surface (dem.height's default)",
     "plane": "those are the image coordinates of the cell on the mean-height plane: with the DEM height of the "
-             "cell they move by the relief displacement",
-    "radians": "the angles are in degrees: convert them (np.radians, or unit=\"deg\") before taking sines and "
-               "cosines",
+    "cell they move by the relief displacement",
+    "radians": 'the angles are in degrees: convert them (np.radians, or unit="deg") before taking sines and cosines',
     "transpose": "M and R = M^T are mixed up: collinearity (ground -> image) uses M",
     "principal point": "the principal point is missing: x = x0 - f ..., y = y0 - f ...",
     "swapped xy": "x and y are swapped",
     "units": "a unit is off by a factor of 1000: image coordinates and f in mm, ground coordinates in m",
     "half pixel": "that is half a pixel off: pixel centres are at whole numbers, col = (x / p) + W/2 - 1/2, "
-                  "row = H/2 - (y / p) - 1/2 (photolib.sensor)",
+    "row = H/2 - (y / p) - 1/2 (photolib.sensor)",
     "y down": "rows run downwards while y runs upwards: row = H/2 - y/p - 1/2",
     "mm": "that is still in mm: divide by the pixel size (mm per pixel)",
     "swapped rc": "row and column are swapped: the column follows x, the row follows -y",
@@ -1286,8 +1360,11 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
     labels = {"X": "X", "Y": "Y", "Z": "Z", "x": "x", "y": "y", "row": "row", "col": "col"}
     answers = {} if answers is None else answers
     if not isinstance(answers, dict):
-        return ItemizedReport(title, [_feedback(k, "invalid", np.nan, "answers must be a dict {\"X\": ..., "
-                                                "\"Y\": ..., ...}") for k in _ORTHO_KEYS], labels)
+        return ItemizedReport(
+            title,
+            [_feedback(k, "invalid", np.nan, 'answers must be a dict {"X": ..., "Y": ..., ...}') for k in _ORTHO_KEYS],
+            labels,
+        )
     ph, sensor, dem = _scene_inputs(spec["photo"], spec["project"])
     grid = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
     cell = grid.cell_size
@@ -1296,8 +1373,15 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
     xy = collinearity(ph, [X, Y, Z])
     prow, pcol = sensor.photo_to_pixel(*xy)
     ref = {"X": X, "Y": Y, "Z": Z, "x": xy[0], "y": xy[1], "row": prow, "col": pcol}
-    tol = {"X": tolerance_ground, "Y": tolerance_ground, "Z": tolerance_ground, "x": tolerance_image,
-           "y": tolerance_image, "row": tolerance_pixel, "col": tolerance_pixel}
+    tol = {
+        "X": tolerance_ground,
+        "Y": tolerance_ground,
+        "Z": tolerance_ground,
+        "x": tolerance_image,
+        "y": tolerance_image,
+        "row": tolerance_pixel,
+        "col": tolerance_pixel,
+    }
     unit = {"X": "m", "Y": "m", "Z": "m", "x": "mm", "y": "mm", "row": "px", "col": "px"}
     given = {}
     out = {}
@@ -1324,9 +1408,11 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
 
     # X, Y: the cell centre
     xmin, _, _, ymax = grid.bounds
-    cell_variants = {"corner": (xmin + c * cell, ymax - r * cell),
-                     "swapped cell": grid.xy_of(c, r),
-                     "north": (X, spec["y_origin"] + r * cell)}
+    cell_variants = {
+        "corner": (xmin + c * cell, ymax - r * cell),
+        "swapped cell": grid.xy_of(c, r),
+        "north": (X, spec["y_origin"] + r * cell),
+    }
     for i, k in enumerate(("X", "Y")):
         if k in given and k not in out:
             hint = next((_ORTHO_HINTS[n] for n, v in cell_variants.items() if close(k, v[i])), None)
@@ -1358,14 +1444,24 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
     if any(k in given and k not in out for k in ("x", "y")):
         own = np.array([given.get("X", X), given.get("Y", Y), given.get("Z", Z)])
         own_xy = project(ph, own) if wrong("X", "Y", "Z") else None
-        f_m = Photo(Camera(ph.camera.x0, ph.camera.y0, ph.camera.f / 1000.0), ph.omega, ph.phi, ph.kappa,
-                    ph.X0, ph.Y0, ph.Z0, unit="rad")
+        f_m = Photo(
+            Camera(ph.camera.x0, ph.camera.y0, ph.camera.f / 1000.0),
+            ph.omega,
+            ph.phi,
+            ph.kappa,
+            ph.X0,
+            ph.Y0,
+            ph.Z0,
+            unit="rad",
+        )
         no_pp = Photo(Camera(0.0, 0.0, ph.camera.f), ph.omega, ph.phi, ph.kappa, ph.X0, ph.Y0, ph.Z0, unit="rad")
-        variants = [("radians", project(_as_radians_mistake(ph), [X, Y, Z])),
-                    ("transpose", project(_transposed_mistake(ph), [X, Y, Z])),
-                    ("principal point", project(no_pp, [X, Y, Z])),
-                    ("plane", project(ph, [X, Y, dem.mean_height])),
-                    ("units", project(f_m, [X, Y, Z]))]
+        variants = [
+            ("radians", project(_as_radians_mistake(ph), [X, Y, Z])),
+            ("transpose", project(_transposed_mistake(ph), [X, Y, Z])),
+            ("principal point", project(no_pp, [X, Y, Z])),
+            ("plane", project(ph, [X, Y, dem.mean_height])),
+            ("units", project(f_m, [X, Y, Z])),
+        ]
         for i, k in enumerate(("x", "y")):
             if k not in given or k in out:
                 continue
@@ -1384,10 +1480,14 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
         H, W = sensor.shape
         own = (given.get("x", xy[0]), given.get("y", xy[1]))
         own_rc = sensor.photo_to_pixel(*own) if wrong("x", "y") else None
-        variants = [("half pixel", (prow + 0.5, pcol + 0.5)), ("half pixel", (prow - 0.5, pcol - 0.5)),
-                    ("y down", (H / 2 + xy[1] / p - 0.5, pcol)),
-                    ("mm", (prow * p, pcol * p)), ("mm", (-xy[1], xy[0])),
-                    ("mm", (H / 2 * p - xy[1], W / 2 * p + xy[0]))]
+        variants = [
+            ("half pixel", (prow + 0.5, pcol + 0.5)),
+            ("half pixel", (prow - 0.5, pcol - 0.5)),
+            ("y down", (H / 2 + xy[1] / p - 0.5, pcol)),
+            ("mm", (prow * p, pcol * p)),
+            ("mm", (-xy[1], xy[0])),
+            ("mm", (H / 2 * p - xy[1], W / 2 * p + xy[0])),
+        ]
         for i, k in enumerate(("row", "col")):
             if k not in given or k in out:
                 continue
@@ -1402,5 +1502,10 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
     return ItemizedReport(title, [out[k] for k in _ORTHO_KEYS], labels)
 
 
-__all__ += ["ItemizedReport", "RECTIFY_CORNERS_EXERCISE", "ORTHO_CELL_EXERCISE", "check_exercise_rectify_corners",
-            "check_exercise_ortho_cell"]
+__all__ += [
+    "ItemizedReport",
+    "RECTIFY_CORNERS_EXERCISE",
+    "ORTHO_CELL_EXERCISE",
+    "check_exercise_rectify_corners",
+    "check_exercise_ortho_cell",
+]

@@ -21,12 +21,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .adjustment import (baarda_w_test, data_snooping_suspect, image_observations, invert_symmetric_3x3,
-                         largest_ray_angle, observation_weights, solve_symmetric_3x3, w_critical)
+from .adjustment import (
+    baarda_w_test,
+    data_snooping_suspect,
+    image_observations,
+    invert_symmetric_3x3,
+    largest_ray_angle,
+    observation_weights,
+    solve_symmetric_3x3,
+    w_critical,
+)
 from .collinearity import depth, ground_jacobian_elements, image_ray, inverse_collinearity
 from .dlt import MIN_INTERSECTION_ANGLE_DEG
-from .errors import (BehindCameraError, ConvergenceError, InputError, ParallelRaysError, SingularSystemError,
-                     ZeroParallaxError)
+from .errors import (
+    BehindCameraError,
+    ConvergenceError,
+    InputError,
+    ParallelRaysError,
+    SingularSystemError,
+    ZeroParallaxError,
+)
 from .orientation import Photo
 
 __all__ = [
@@ -53,6 +67,7 @@ THREADS = min(4, os.cpu_count() or 1)
 
 # ----------------------------------------------------------------------------- helpers
 
+
 def _check_photos(photos):
     photos = list(photos)
     if len(photos) < 2:
@@ -66,7 +81,8 @@ def _check_photos(photos):
             if np.linalg.norm(C[i] - C[j]) < 1e-6:
                 raise ParallelRaysError(
                     f"photos {photos[i].name!r} and {photos[j].name!r} have the same perspective centre: "
-                    "their rays meet only there; check X0, Y0, Z0")
+                    "their rays meet only there; check X0, Y0, Z0"
+                )
     return photos
 
 
@@ -97,6 +113,7 @@ def intersection_angle(photos, xy):
 
 
 # ----------------------------------------------------------------------------- initial values
+
 
 @dataclass
 class ParallaxInitialValues:
@@ -194,7 +211,8 @@ def parallax_initial_values(photo1, photo2, xy1, xy2, *, min_parallax_mm=1e-3):
         i = int(np.flatnonzero(small)[0])
         raise ZeroParallaxError(
             f"{int(small.sum())} point(s) have (nearly) zero x-parallax (Px = {Px[i]:.3g} mm at index {i}); "
-            "the parallax equation needs |Px| > 0 -- use a linear initial value instead (initial='linear')")
+            "the parallax equation needs |Px| > 0 -- use a linear initial value instead (initial='linear')"
+        )
     B = float(np.hypot(photo1.X0 - photo2.X0, photo1.Y0 - photo2.Y0))
     Z = (photo1.Z0 + photo2.Z0) / 2 - B * photo1.camera.f / Px
     ground = inverse_collinearity(photo1, xy1, Z)
@@ -254,6 +272,7 @@ def ray_intersection(photos, xy):
 
 
 # ----------------------------------------------------------------------------- the adjustment
+
 
 @dataclass
 class IterationStep:
@@ -411,9 +430,21 @@ def _design_matrix(parts):
     return np.stack(rows, axis=1)
 
 
-def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma0_prior=DEFAULT_SIGMA0_MM,
-                              tol=1e-5, max_iter=20, alpha=0.001, history=None, errors="raise",
-                              min_angle_deg=MIN_INTERSECTION_ANGLE_DEG, check_behind=True):
+def collinearity_intersection(
+    photos,
+    xy,
+    *,
+    initial="auto",
+    weights=None,
+    sigma0_prior=DEFAULT_SIGMA0_MM,
+    tol=1e-5,
+    max_iter=20,
+    alpha=0.001,
+    history=None,
+    errors="raise",
+    min_angle_deg=MIN_INTERSECTION_ANGLE_DEG,
+    check_behind=True,
+):
     """Space intersection by the linearised collinearity equations, iterated to convergence.
 
     Parameters
@@ -475,16 +506,25 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
     keep = (N <= 1000) if history is None else bool(history)
     if N > BLOCK and not keep:
         # large batches: block by block, so that the temporaries stay small and in cache
-        kwargs = dict(initial=initial, weights=weights, sigma0_prior=sigma0_prior, tol=tol, max_iter=max_iter,
-                      alpha=alpha, history=False, errors="flag", min_angle_deg=min_angle_deg,
-                      check_behind=check_behind)
+        kwargs = dict(
+            initial=initial,
+            weights=weights,
+            sigma0_prior=sigma0_prior,
+            tol=tol,
+            max_iter=max_iter,
+            alpha=alpha,
+            history=False,
+            errors="flag",
+            min_angle_deg=min_angle_deg,
+            check_behind=check_behind,
+        )
         init = None if isinstance(initial, str) else np.array(initial, dtype=float).reshape(-1, 3) * np.ones((N, 1))
 
         def block(start):
             kw = dict(kwargs)
             if init is not None:
-                kw["initial"] = init[start:start + BLOCK]
-            return collinearity_intersection(photos, xy[start:start + BLOCK], **kw)
+                kw["initial"] = init[start : start + BLOCK]
+            return collinearity_intersection(photos, xy[start : start + BLOCK], **kw)
 
         starts = range(0, N, BLOCK)
         if THREADS > 1:
@@ -519,9 +559,12 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
     angle = intersection_angle(photos, xy)
     small = angle < min_angle_deg
     if np.any(small):
-        fail(np.flatnonzero(small), ParallelRaysError,
-             f"the rays are (nearly) parallel (intersection angle below {min_angle_deg} deg); "
-             "use photos with a longer base or check the image coordinates")
+        fail(
+            np.flatnonzero(small),
+            ParallelRaysError,
+            f"the rays are (nearly) parallel (intersection angle below {min_angle_deg} deg); "
+            "use photos with a longer base or check the image coordinates",
+        )
 
     # initial values
     parallax = None
@@ -543,15 +586,21 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
     if method == "parallax" and act.size:
         Px = xy[:, 0, 0] - xy[:, 1, 0]
         zero = np.abs(Px) < 1e-3
-        fail(np.flatnonzero(zero & (status == "ok")), ZeroParallaxError,
-             "the x-parallax is (nearly) zero, so the parallax equation gives no height")
+        fail(
+            np.flatnonzero(zero & (status == "ok")),
+            ZeroParallaxError,
+            "the x-parallax is (nearly) zero, so the parallax equation gives no height",
+        )
         act = np.flatnonzero(status == "ok")
         B = float(np.hypot(photos[0].X0 - photos[1].X0, photos[0].Y0 - photos[1].Y0))
         Zp = np.full(N, np.nan)
         Zp[act] = (photos[0].Z0 + photos[1].Z0) / 2 - B * photos[0].camera.f / Px[act]
         above = act[Zp[act] >= photos[0].Z0] if check_behind else act[:0]
-        fail(above, BehindCameraError, "the parallax equation puts the point above the camera "
-             "(are the photos in left-right order?)")
+        fail(
+            above,
+            BehindCameraError,
+            "the parallax equation puts the point above the camera (are the photos in left-right order?)",
+        )
         act = np.flatnonzero(status == "ok")
         if act.size and check_behind:
             X[act] = inverse_collinearity(photos[0], xy[act, 0], Zp[act])
@@ -565,14 +614,17 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
         except ParallelRaysError:  # find which ones, point by point
             for i in act:
                 try:
-                    X[i] = ray_intersection(photos, xy[i:i + 1])[0]
+                    X[i] = ray_intersection(photos, xy[i : i + 1])[0]
                 except ParallelRaysError as e:
                     fail(i, ParallelRaysError, str(e))
     act = np.flatnonzero(status == "ok")
     if act.size and check_behind:
         q = np.stack([depth(p, X[act]) for p in photos], axis=1)
-        fail(act[np.any(q >= 0, axis=1)], BehindCameraError,
-             "the initial point lies behind a camera: the rays do not meet in front of the photos")
+        fail(
+            act[np.any(q >= 0, axis=1)],
+            BehindCameraError,
+            "the initial point lies behind a camera: the rays do not meet in front of the photos",
+        )
     X0 = X.copy()
 
     # Gauss-Newton iteration in the lecture's form, element by element over the points
@@ -592,19 +644,29 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
         N6, b3 = _normal_elements(parts, misc_cols, pw)
         dX, sing = solve_symmetric_3x3(*N6, *b3)
         if np.any(sing):
-            fail(idx[sing], SingularSystemError, "the normal matrix A^T P A is singular; "
-                 "the rays do not fix the point")
+            fail(idx[sing], SingularSystemError, "the normal matrix A^T P A is singular; the rays do not fix the point")
             active[idx[sing]] = False
         Xn = Xa + dX
         if keep:
             misc = np.stack(misc_cols, axis=1)
             F = np.stack([v for p in parts for v in p[:2]], axis=1)
             A = _design_matrix(parts)
-            full = lambda a, shape: _scatter(N, idx, a, shape)
+
+            def full(a, shape, idx=idx):
+                return _scatter(N, idx, a, shape)
+
             Lfull = misc + np.einsum("mki,mi->mk", A, Xa)
-            steps.append(IterationStep(A=full(A, (2 * n, 3)), F=full(F, (2 * n,)), L=full(Lfull, (2 * n,)),
-                                       misclosure=full(misc, (2 * n,)), previous=full(Xa, (3,)),
-                                       estimate=full(Xn, (3,)), change=full(dX, (3,))))
+            steps.append(
+                IterationStep(
+                    A=full(A, (2 * n, 3)),
+                    F=full(F, (2 * n,)),
+                    L=full(Lfull, (2 * n,)),
+                    misclosure=full(misc, (2 * n,)),
+                    previous=full(Xa, (3,)),
+                    estimate=full(Xn, (3,)),
+                    change=full(dX, (3,)),
+                )
+            )
         ok_step = ~sing
         if every and not sing.any():
             X = Xn
@@ -617,15 +679,18 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
         fail(idx[diverged], ConvergenceError, "the iteration diverged")
         active[idx[diverged]] = False
     still = np.flatnonzero(active)
-    fail(still, ConvergenceError, f"no convergence within {max_iter} iterations (last change "
-         f"above tol = {tol} m); check the observations and the orientation")
+    fail(
+        still,
+        ConvergenceError,
+        f"no convergence within {max_iter} iterations (last change "
+        f"above tol = {tol} m); check the observations and the orientation",
+    )
 
     okm = status == "ok"
     act = np.flatnonzero(okm)
     if act.size and check_behind:
         q = np.stack([depth(p, X[act]) for p in photos], axis=1)
-        fail(act[np.any(q >= 0, axis=1)], BehindCameraError,
-             "the intersected point lies behind a camera")
+        fail(act[np.any(q >= 0, axis=1)], BehindCameraError, "the intersected point lies behind a camera")
     okm = status == "ok"
     act = np.flatnonzero(okm)
 
@@ -645,13 +710,15 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
         aqa = np.empty_like(v)
         for k, p in enumerate(parts):
             for j, (a0, a1, a2) in enumerate((p[2:5], p[5:8])):
-                aqa[:, 2 * k + j] = (a0 * (q00 * a0 + 2 * (q01 * a1 + q02 * a2)) + a1 * (q11 * a1 + 2 * q12 * a2)
-                                     + a2 * q22 * a2)
+                aqa[:, 2 * k + j] = (
+                    a0 * (q00 * a0 + 2 * (q01 * a1 + q02 * a2)) + a1 * (q11 * a1 + 2 * q12 * a2) + a2 * q22 * a2
+                )
         wv, rnum = baarda_w_test(v, 1.0 / pw - aqa, pw, sigma0_prior)
         res[act] = v
         s0[act] = np.sqrt((v * v * pw).sum(axis=1) / r)
-        Q[act] = np.stack([np.stack([q00, q01, q02], -1), np.stack([q01, q11, q12], -1),
-                           np.stack([q02, q12, q22], -1)], axis=-2)
+        Q[act] = np.stack(
+            [np.stack([q00, q01, q02], -1), np.stack([q01, q11, q12], -1), np.stack([q02, q12, q22], -1)], axis=-2
+        )
         rn[act] = rnum
         wstat[act] = wv
     crit = w_critical(alpha)
@@ -664,11 +731,29 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
     sig = np.sqrt(np.einsum("mii->mi", cov))
     X[~okm] = np.nan
     result = CollinearityIntersection(
-        ground=X, initial=X0, initial_method=method, parallax=parallax, iterations=iterations,
-        history=steps, residuals=res.reshape(N, n, 2), redundancy=r, sigma0=s0,
-        sigma0_prior=float(sigma0_prior), cofactor=Q, covariance=cov, sigma=sig, redundancy_numbers=rn,
-        w=wstat, w_critical=crit, suspect=suspect, intersection_angle=angle, photo_names=names,
-        observation_labels=labels, status=status.astype(str), errors=errs)
+        ground=X,
+        initial=X0,
+        initial_method=method,
+        parallax=parallax,
+        iterations=iterations,
+        history=steps,
+        residuals=res.reshape(N, n, 2),
+        redundancy=r,
+        sigma0=s0,
+        sigma0_prior=float(sigma0_prior),
+        cofactor=Q,
+        covariance=cov,
+        sigma=sig,
+        redundancy_numbers=rn,
+        w=wstat,
+        w_critical=crit,
+        suspect=suspect,
+        intersection_angle=angle,
+        photo_names=names,
+        observation_labels=labels,
+        status=status.astype(str),
+        errors=errs,
+    )
     if errors == "raise" and errs:
         raise errs[min(errs)]
     return result
@@ -677,7 +762,10 @@ def collinearity_intersection(photos, xy, *, initial="auto", weights=None, sigma
 def _concatenate(parts):
     """Join the results of consecutive blocks of points into one."""
     first = parts[0]
-    cat = lambda name: np.concatenate([getattr(p, name) for p in parts], axis=0)
+
+    def cat(name):
+        return np.concatenate([getattr(p, name) for p in parts], axis=0)
+
     errs, offset = {}, 0
     suspect = []
     for p in parts:
@@ -687,15 +775,39 @@ def _concatenate(parts):
         offset += p.ground.shape[0]
     parallax = None
     if first.parallax is not None:
-        parallax = ParallaxInitialValues(Px=np.concatenate([p.parallax.Px for p in parts]), B=first.parallax.B,
-                                         Z=np.concatenate([p.parallax.Z for p in parts]),
-                                         ground=np.concatenate([p.parallax.ground for p in parts]))
-    arrays = ("ground", "initial", "iterations", "residuals", "sigma0", "cofactor", "covariance", "sigma",
-              "redundancy_numbers", "w", "intersection_angle", "status")
+        parallax = ParallaxInitialValues(
+            Px=np.concatenate([p.parallax.Px for p in parts]),
+            B=first.parallax.B,
+            Z=np.concatenate([p.parallax.Z for p in parts]),
+            ground=np.concatenate([p.parallax.ground for p in parts]),
+        )
+    arrays = (
+        "ground",
+        "initial",
+        "iterations",
+        "residuals",
+        "sigma0",
+        "cofactor",
+        "covariance",
+        "sigma",
+        "redundancy_numbers",
+        "w",
+        "intersection_angle",
+        "status",
+    )
     return CollinearityIntersection(
-        **{a: cat(a) for a in arrays}, initial_method=first.initial_method, parallax=parallax, history=[],
-        redundancy=first.redundancy, sigma0_prior=first.sigma0_prior, w_critical=first.w_critical,
-        suspect=suspect, photo_names=first.photo_names, observation_labels=first.observation_labels, errors=errs)
+        **{a: cat(a) for a in arrays},
+        initial_method=first.initial_method,
+        parallax=parallax,
+        history=[],
+        redundancy=first.redundancy,
+        sigma0_prior=first.sigma0_prior,
+        w_critical=first.w_critical,
+        suspect=suspect,
+        photo_names=first.photo_names,
+        observation_labels=first.observation_labels,
+        errors=errs,
+    )
 
 
 def _scatter(N, idx, a, shape):

@@ -81,8 +81,10 @@ class Project:
             return self.photos[photo_id].camera
         if photo_id in self.unoriented:
             return self.unoriented[photo_id]
-        raise ProjectFileError(f"no photo {photo_id!r} in the project file "
-                               f"(photos: {', '.join([*self.photos, *self.unoriented]) or 'none'})")
+        raise ProjectFileError(
+            f"no photo {photo_id!r} in the project file "
+            f"(photos: {', '.join([*self.photos, *self.unoriented]) or 'none'})"
+        )
 
     def photo(self, photo_id):
         """The oriented :class:`~photolib.orientation.Photo` with this id.
@@ -95,8 +97,10 @@ class Project:
         if photo_id in self.photos:
             return self.photos[photo_id]
         self.camera(photo_id)  # unknown id: raises
-        raise ProjectFileError(f"photo {photo_id!r} has no exterior orientation (only a camera); orient it "
-                               f"first, e.g. by space resection: python -m photolib resect FILE --photo {photo_id}")
+        raise ProjectFileError(
+            f"photo {photo_id!r} has no exterior orientation (only a camera); orient it "
+            f"first, e.g. by space resection: python -m photolib resect FILE --photo {photo_id}"
+        )
 
     def sensor(self, photo_id):
         """The :class:`~photolib.sensor.Sensor` of the camera that took a photo.
@@ -111,8 +115,9 @@ class Project:
             raise self.sensor_errors[cid]
         if cid not in self.sensors:
             raise ProjectFileError(
-                f"camera {cid!r} of photo {photo_id!r} has no \"sensor\" entry; add \"sensor\": "
-                f"{{\"width_px\": W, \"height_px\": H, \"pixel_size\": mm}} to cameras[\"{cid}\"]")
+                f'camera {cid!r} of photo {photo_id!r} has no "sensor" entry; add "sensor": '
+                f'{{"width_px": W, "height_px": H, "pixel_size": mm}} to cameras["{cid}"]'
+            )
         return self.sensors[cid]
 
     def observations(self, point_id):
@@ -157,12 +162,13 @@ def parse_project(doc):
     units = _obj(doc, "units", "project")
     angle_unit = units.get("angles")
     if angle_unit not in ("deg", "rad"):
-        raise ProjectFileError(f"units.angles must be \"deg\" or \"rad\", got {json.dumps(angle_unit)}")
+        raise ProjectFileError(f'units.angles must be "deg" or "rad", got {json.dumps(angle_unit)}')
     if units.get("image", "mm") != "mm":
-        raise ProjectFileError(f"units.image must be \"mm\" (got {json.dumps(units.get('image'))}); "
-                               "convert image coordinates to millimetres")
+        raise ProjectFileError(
+            f'units.image must be "mm" (got {json.dumps(units.get("image"))}); convert image coordinates to millimetres'
+        )
     if units.get("ground", "m") != "m":
-        raise ProjectFileError(f"units.ground must be \"m\" (got {json.dumps(units.get('ground'))})")
+        raise ProjectFileError(f'units.ground must be "m" (got {json.dumps(units.get("ground"))})')
 
     cameras, sensors, sensor_errors = {}, {}, {}
     for cid, c in _obj(doc, "cameras", "project").items():
@@ -193,16 +199,20 @@ def parse_project(doc):
         if "camera" not in p:
             raise ProjectFileError(f"{where}: missing required key 'camera'")
         if p["camera"] not in cameras:
-            raise ProjectFileError(f"{where}.camera: unknown camera id {json.dumps(p['camera'])} "
-                                   f"(cameras: {', '.join(map(json.dumps, cameras))})")
+            raise ProjectFileError(
+                f"{where}.camera: unknown camera id {json.dumps(p['camera'])} "
+                f"(cameras: {', '.join(map(json.dumps, cameras))})"
+            )
         if not any(key in p for key in EO_KEYS):  # a photo still to be oriented (space resection)
             unoriented[pid] = cameras[p["camera"]]
             continue
         vals = {}
         for key in EO_KEYS:
             if key not in p:
-                raise ProjectFileError(f"{where}: missing required key {key!r} (give all six of "
-                                       f"{', '.join(EO_KEYS)}, or none for a photo still to be oriented)")
+                raise ProjectFileError(
+                    f"{where}: missing required key {key!r} (give all six of "
+                    f"{', '.join(EO_KEYS)}, or none for a photo still to be oriented)"
+                )
             vals[key] = _number(p[key], f"{where}.{key}")
         try:
             photos[pid] = Photo(cameras[p["camera"]], unit=angle_unit, name=pid, **vals)
@@ -218,8 +228,10 @@ def parse_project(doc):
         for pid, xy in obs.items():
             w = f"{where}[{json.dumps(pid)}]"
             if pid not in photos and pid not in unoriented:
-                raise ProjectFileError(f"{w}: unknown photo id {json.dumps(pid)} "
-                                       f"(photos: {', '.join(map(json.dumps, [*photos, *unoriented]))})")
+                raise ProjectFileError(
+                    f"{w}: unknown photo id {json.dumps(pid)} "
+                    f"(photos: {', '.join(map(json.dumps, [*photos, *unoriented]))})"
+                )
             if not isinstance(xy, list) or len(xy) != 2:
                 raise ProjectFileError(f"{w}: expected image coordinates [x, y] in mm, got {json.dumps(xy)}")
             pts[pid] = (_number(xy[0], f"{w}[0]"), _number(xy[1], f"{w}[1]"))
@@ -234,10 +246,21 @@ def parse_project(doc):
 
     crs = doc.get("crs")
     if crs is not None and not isinstance(crs, str):
-        raise ProjectFileError(f"crs: expected a string such as \"EPSG:32639\", got {json.dumps(crs)}")
+        raise ProjectFileError(f'crs: expected a string such as "EPSG:32639", got {json.dumps(crs)}')
     title = doc.get("title", "")
-    return Project(title=str(title), angle_unit=angle_unit, cameras=cameras, photos=photos, points=points,
-                   control=control, crs=crs, sensors=sensors, raw=doc, sensor_errors=sensor_errors, unoriented=unoriented)
+    return Project(
+        title=str(title),
+        angle_unit=angle_unit,
+        cameras=cameras,
+        photos=photos,
+        points=points,
+        control=control,
+        crs=crs,
+        sensors=sensors,
+        raw=doc,
+        sensor_errors=sensor_errors,
+        unoriented=unoriented,
+    )
 
 
 def load_project(path):

@@ -118,8 +118,10 @@ def _check(photo, dem, xy):
     if not np.all(np.isfinite(xy)):
         raise InputError("image coordinates contain NaN or infinite values")
     if dem.max_height >= photo.Z0 and dem.min_height >= photo.Z0:
-        raise BehindCameraError(f"the whole DEM (heights {dem.min_height:.1f}..{dem.max_height:.1f} m) lies at or "
-                                f"above the camera of photo {photo.name!r} (Z0 = {photo.Z0} m)")
+        raise BehindCameraError(
+            f"the whole DEM (heights {dem.min_height:.1f}..{dem.max_height:.1f} m) lies at or "
+            f"above the camera of photo {photo.name!r} (Z0 = {photo.Z0} m)"
+        )
     return xy
 
 
@@ -129,11 +131,17 @@ class _Failures:
     MESSAGES = {
         "above horizon": (BehindCameraError, "the image ray points at or above the horizon"),
         "outside DEM": (OutsideDemError, "the ray leaves the DEM before it reaches the terrain"),
-        "oscillating": (ConvergenceError, "the lecture loop oscillates or diverges: the terrain slope along "
-                        "the ray is too steep for it (tan(off-nadir) x tan(slope) >= 1); use method='robust'"),
+        "oscillating": (
+            ConvergenceError,
+            "the lecture loop oscillates or diverges: the terrain slope along "
+            "the ray is too steep for it (tan(off-nadir) x tan(slope) >= 1); use method='robust'",
+        ),
         "no convergence": (ConvergenceError, "the lecture loop did not converge within the iteration limit"),
-        "hidden surface": (ConvergenceError, "the lecture loop settled on a surface hidden from the camera "
-                           "(the ray meets the terrain earlier); use method='robust'"),
+        "hidden surface": (
+            ConvergenceError,
+            "the lecture loop settled on a surface hidden from the camera "
+            "(the ray meets the terrain earlier); use method='robust'",
+        ),
         "camera below terrain": (BehindCameraError, "the perspective centre lies below the terrain"),
     }
 
@@ -158,8 +166,15 @@ def _finish(ground, method, iterations, fails, history, errors):
     ok = status == "ok"
     ground = ground.copy()
     ground[~ok] = np.nan
-    result = MonoplotResult(ground=ground, method=method, iterations=iterations, converged=ok, status=status,
-                            history=history, errors=fails.errors())
+    result = MonoplotResult(
+        ground=ground,
+        method=method,
+        iterations=iterations,
+        converged=ok,
+        status=status,
+        history=history,
+        errors=fails.errors(),
+    )
     if errors == "raise" and result.errors:
         raise result.errors[min(result.errors)]
     return result
@@ -204,6 +219,7 @@ def _first_crossing(dem, C, d, t_start, t_end, step, interpolation):
 
 def _refine(dem, C, d, a, b, tol, interpolation, max_steps=60):
     """Illinois (modified false position) on g(t) = ray height - terrain height, bracket [a, b]."""
+
     def g(t, idx):
         P = C + t[:, None] * d[idx]
         return P[:, 2] - dem.height(P[:, 0], P[:, 1], method=interpolation, outside="mask").filled(np.nan)
@@ -318,8 +334,19 @@ def monoplot_robust(photo, dem, xy, *, step=None, tol=0.001, interpolation="bili
     return _finish(ground, "robust", iterations, fails, [], errors)
 
 
-def monoplot_lecture(photo, dem, xy, *, start_height=None, tol=0.001, max_iter=50, interpolation="bilinear",
-                     history=None, check_visibility=True, errors="raise"):
+def monoplot_lecture(
+    photo,
+    dem,
+    xy,
+    *,
+    start_height=None,
+    tol=0.001,
+    max_iter=50,
+    interpolation="bilinear",
+    history=None,
+    check_visibility=True,
+    errors="raise",
+):
     """Monoplotting by the lecture's iteration between inverse collinearity and the DEM.
 
     Parameters
@@ -362,9 +389,19 @@ def monoplot_lecture(photo, dem, xy, *, start_height=None, tol=0.001, max_iter=5
     n = xy.shape[0]
     keep = (n <= 1000) if history is None else bool(history)
     if n > BLOCK and not keep:
-        return _blocks(monoplot_lecture, photo, dem, xy, errors, start_height=start_height, tol=tol,
-                       max_iter=max_iter, interpolation=interpolation, history=False,
-                       check_visibility=check_visibility)
+        return _blocks(
+            monoplot_lecture,
+            photo,
+            dem,
+            xy,
+            errors,
+            start_height=start_height,
+            tol=tol,
+            max_iter=max_iter,
+            interpolation=interpolation,
+            history=False,
+            check_visibility=check_visibility,
+        )
     if int(max_iter) < 1 or not tol > 0:
         raise InputError("max_iter must be at least 1 and tol positive")
     Z0 = dem.mean_height if start_height is None else float(start_height)
@@ -394,8 +431,12 @@ def monoplot_lecture(photo, dem, xy, *, start_height=None, tol=0.001, max_iter=5
         dxy = np.hypot(P[:, 0] - prev_xy[:, 0], P[:, 1] - prev_xy[:, 1])
         dz = np.abs(hz - P[:, 2])
         if keep:
-            step = MonoplotStep(on_ray=np.full((n, 3), np.nan), on_dem=np.full((n, 3), np.nan),
-                                change_xy=np.full(n, np.nan), change_z=np.full(n, np.nan))
+            step = MonoplotStep(
+                on_ray=np.full((n, 3), np.nan),
+                on_dem=np.full((n, 3), np.nan),
+                change_xy=np.full(n, np.nan),
+                change_z=np.full(n, np.nan),
+            )
             step.on_ray[active] = P
             step.on_dem[active] = np.column_stack([P[:, :2], hz])
             step.change_xy[active], step.change_z[active] = dxy, dz
@@ -436,7 +477,10 @@ def monoplot_lecture(photo, dem, xy, *, start_height=None, tol=0.001, max_iter=5
 def _blocks(func, photo, dem, xy, errors, **kwargs):
     """Run ``func`` block by block, on up to :data:`THREADS` threads (NumPy releases the GIL)."""
     starts = range(0, xy.shape[0], BLOCK)
-    work = lambda s: func(photo, dem, xy[s:s + BLOCK], errors="flag", **kwargs)
+
+    def work(s):
+        return func(photo, dem, xy[s : s + BLOCK], errors="flag", **kwargs)
+
     if THREADS > 1 and len(starts) > 1:
         with ThreadPoolExecutor(max_workers=THREADS) as pool:
             parts = list(pool.map(work, starts))
@@ -444,8 +488,14 @@ def _blocks(func, photo, dem, xy, errors, **kwargs):
         parts = [work(s) for s in starts]
     fails = _Failures(xy.shape[0])
     fails.status = np.concatenate([p.status for p in parts]).astype(object)
-    return _finish(np.concatenate([p.ground for p in parts]), parts[0].method,
-                   np.concatenate([p.iterations for p in parts]), fails, [], errors)
+    return _finish(
+        np.concatenate([p.ground for p in parts]),
+        parts[0].method,
+        np.concatenate([p.iterations for p in parts]),
+        fails,
+        [],
+        errors,
+    )
 
 
 def monoplot(photo, dem, xy, method="lecture", **kwargs):
@@ -481,7 +531,8 @@ def lecture_convergence_factor(photo, dem, ground):
     missing = ~np.isfinite(g).all(axis=-1)  # e.g. the NaN rows of a flagged monoplot result
     g = np.where(missing[..., None], photo.centre - [0.0, 0.0, 1.0], g)
     d = g - photo.centre
-    gx, gy = dem.gradient(np.ma.masked_where(missing, g[..., 0]), np.ma.masked_where(missing, g[..., 1]),
-                          outside="mask")
+    gx, gy = dem.gradient(
+        np.ma.masked_where(missing, g[..., 0]), np.ma.masked_where(missing, g[..., 1]), outside="mask"
+    )
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.ma.masked_where(missing, np.ma.abs(gx * d[..., 0] + gy * d[..., 1]) / np.abs(d[..., 2]))

@@ -140,8 +140,9 @@ class Photo:
     def replace(self, **changes):
         """A copy with some exterior-orientation values changed (angles in ``unit``, default degrees)."""
         unit = changes.pop("unit", "deg")
-        values = dict(zip(("omega", "phi", "kappa"), self.angles_deg if unit == "deg" else
-                          (self.omega, self.phi, self.kappa)))
+        values = dict(
+            zip(("omega", "phi", "kappa"), self.angles_deg if unit == "deg" else (self.omega, self.phi, self.kappa))
+        )
         values.update(X0=self.X0, Y0=self.Y0, Z0=self.Z0, camera=self.camera, name=self.name)
         values.update(changes)
         return Photo(unit=unit, **values)

@@ -71,11 +71,29 @@ from .errors import BehindCameraError, InputError, OutsideDemError
 from .monoplot import BLOCK as _MONOPLOT_BLOCK
 from .monoplot import monoplot_robust
 from .raster import Georeference
-from .rectify import (Rectification, _check_gsd, _check_inputs, _check_method, _counts, _default_nodata,
-                      _GridMapper, _integer_nodata, _run, nominal_gsd)
+from .rectify import (
+    Rectification,
+    _check_gsd,
+    _check_inputs,
+    _check_method,
+    _counts,
+    _default_nodata,
+    _GridMapper,
+    _integer_nodata,
+    _run,
+    nominal_gsd,
+)
 
-__all__ = ["orthophoto", "Orthophoto", "depth_map", "DepthMap", "first_surface_distance", "hidden_from_camera",
-           "dem_lipschitz", "footprint_on_dem"]
+__all__ = [
+    "orthophoto",
+    "Orthophoto",
+    "depth_map",
+    "DepthMap",
+    "first_surface_distance",
+    "hidden_from_camera",
+    "dem_lipschitz",
+    "footprint_on_dem",
+]
 
 
 def first_surface_distance(photo, dem, xy, *, step=None):
@@ -191,7 +209,7 @@ def hidden_from_camera(photo, dem, ground, *, tolerance=1.0, step=None, lipschit
     u = v / dist[:, None]
     L = dem_lipschitz(dem) if lipschitz is None else float(lipschitz)
     step = dem.cell_size / 100 if step is None else float(step)
-    rate = np.maximum(np.abs(u[:, 2]) + L * np.hypot(u[:, 0], u[:, 1]), 1e-12)   # gap closing speed, per metre
+    rate = np.maximum(np.abs(u[:, 2]) + L * np.hypot(u[:, 0], u[:, 1]), 1e-12)  # gap closing speed, per metre
     with np.errstate(divide="ignore", invalid="ignore"):
         s_end = np.where(u[:, 2] > 0, (dem.max_height - P[:, 2]) / u[:, 2], dist)
     s_end = np.minimum(s_end, dist)
@@ -202,7 +220,7 @@ def hidden_from_camera(photo, dem, ground, *, tolerance=1.0, step=None, lipschit
         passes += 1
         Q = P[active] + s[active, None] * u[active]
         h = dem.height(Q[:, 0], Q[:, 1], outside="mask")
-        gap = Q[:, 2] - np.ma.filled(h, -np.inf)                     # outside the DEM nothing blocks
+        gap = Q[:, 2] - np.ma.filled(h, -np.inf)  # outside the DEM nothing blocks
         below = gap <= 0
         hidden[active[below]] = True
         s[active] += np.maximum(gap / rate[active], step)
@@ -254,8 +272,10 @@ class DepthMap:
         """Indices (i, j) of the coarse cells that contain pixel positions (rows, cols), clipped to the map."""
         gr = (np.asarray(rows, dtype=np.float32) - np.float32(self.rows[0])) * np.float32(1.0 / self._step_r)
         gc = (np.asarray(cols, dtype=np.float32) - np.float32(self.cols[0])) * np.float32(1.0 / self._step_c)
-        return (np.clip(gr.astype(np.intp), 0, self.ambiguous.shape[0] - 1),
-                np.clip(gc.astype(np.intp), 0, self.ambiguous.shape[1] - 1))
+        return (
+            np.clip(gr.astype(np.intp), 0, self.ambiguous.shape[0] - 1),
+            np.clip(gc.astype(np.intp), 0, self.ambiguous.shape[1] - 1),
+        )
 
     def __post_init__(self):
         self._step_r = (self.rows[-1] - self.rows[0]) / (self.rows.size - 1)
@@ -299,7 +319,7 @@ def depth_map(photo, sensor, dem, *, spacing=None, tolerance=1.0):
     xy = np.column_stack([x, y])
     # in pieces of two monoplot blocks: two threads at a time, and their temporaries freed in between
     piece = 2 * _MONOPLOT_BLOCK
-    parts = [first_surface_distance(photo, dem, xy[s:s + piece]) for s in range(0, xy.shape[0], piece)]
+    parts = [first_surface_distance(photo, dem, xy[s : s + piece]) for s in range(0, xy.shape[0], piece)]
     dist = np.concatenate([p[0] for p in parts])
     ground = np.concatenate([p[1] for p in parts])
     D = dist.reshape(ny, nx)
@@ -315,8 +335,15 @@ def depth_map(photo, sensor, dem, *, spacing=None, tolerance=1.0):
     near_bad = ndimage.binary_dilation(bad, np.ones((3, 3), bool))
     corner_bad = (np.maximum(d2, d2c) > tolerance) | near_bad
     ambiguous = corner_bad[:-1, :-1] | corner_bad[1:, :-1] | corner_bad[:-1, 1:] | corner_bad[1:, 1:]
-    return DepthMap(rows=rows, cols=cols, distance=D.astype(np.float32), ground=ground.reshape(ny, nx, 3),
-                    ambiguous=ambiguous, tolerance=float(tolerance), spacing=spacing)
+    return DepthMap(
+        rows=rows,
+        cols=cols,
+        distance=D.astype(np.float32),
+        ground=ground.reshape(ny, nx, 3),
+        ambiguous=ambiguous,
+        tolerance=float(tolerance),
+        spacing=spacing,
+    )
 
 
 def footprint_on_dem(photo, sensor, dem, *, spacing=None):
@@ -353,10 +380,9 @@ class _DemHeights:
         ny, nx = dem.shape
         rr = np.clip(np.floor([min(r), max(r)]).astype(int) + [0, 2], 0, ny)
         cc = np.clip(np.floor([min(c), max(c)]).astype(int) + [0, 2], 0, nx)
-        window = dem.heights[rr[0]:rr[1], cc[0]:cc[1]]
+        window = dem.heights[rr[0] : rr[1], cc[0] : cc[1]]
         finite = window[np.isfinite(window)] if window.size else np.array([])
-        self.z_range = ((float(finite.min()), float(finite.max())) if finite.size
-                        else (dem.min_height, dem.max_height))
+        self.z_range = (float(finite.min()), float(finite.max())) if finite.size else (dem.min_height, dem.max_height)
         self.mean = float(finite.mean()) if finite.size else dem.mean_height
         self._grid = dem.grid_heights(X)
 
@@ -378,7 +404,7 @@ class _Occlusion:
     def __init__(self, photo, sensor, dem, depth, tolerance, step):
         self.photo, self.sensor, self.dem, self.depth = photo, sensor, dem, depth
         self.tol = float(tolerance)
-        self.step = float(step)        # smallest step of the exact ray march, m
+        self.step = float(step)  # smallest step of the exact ray march, m
         self.lipschitz = dem_lipschitz(dem)
         self.exact = 0
         self.tested = 0
@@ -396,8 +422,9 @@ class _Occlusion:
         n = int(np.count_nonzero(amb))
         if n:
             ground = np.column_stack([X[amb], Y[amb], Z[amb].astype(float)])
-            hidden[amb], _ = hidden_from_camera(p, self.dem, ground, tolerance=self.tol, step=self.step,
-                                                lipschitz=self.lipschitz)
+            hidden[amb], _ = hidden_from_camera(
+                p, self.dem, ground, tolerance=self.tol, step=self.step, lipschitz=self.lipschitz
+            )
         with self._lock:
             self.exact += n
             self.tested += X.size
@@ -410,12 +437,13 @@ class _Occlusion:
         depth = self.depth
         marked = np.zeros(depth.ambiguous.shape, dtype=bool)
         rows_n, cols_n = grid.shape
-        coarse = Georeference(grid.x_origin, grid.y_origin, grid.cell_size * step,
-                              (-(-rows_n // step), -(-cols_n // step)))
+        coarse = Georeference(
+            grid.x_origin, grid.y_origin, grid.cell_size * step, (-(-rows_n // step), -(-cols_n // step))
+        )
         heights = _DemHeights(self.dem, coarse)
         X, Y = coarse.cell_centres()
         for s in range(0, Y.size, 64):
-            Ys = Y[s:s + 64]
+            Ys = Y[s : s + 64]
             Z = heights(X, Ys, None, None)
             ok = np.isfinite(Z)
             Z = np.where(ok, Z, np.float32(self.photo.Z0 - 1.0))
@@ -488,12 +516,33 @@ def _dem_bounds_error(dem, what):
     xmin, ymin, xmax, ymax = dem.valid_bounds
     return OutsideDemError(
         f"the DEM does not cover the photo's footprint: {what}; the DEM spans X {xmin:.1f}..{xmax:.1f} m, "
-        f"Y {ymin:.1f}..{ymax:.1f} m; use a DEM that covers the whole photo or give bounds inside the DEM")
+        f"Y {ymin:.1f}..{ymax:.1f} m; use a DEM that covers the whole photo or give bounds inside the DEM"
+    )
 
 
-def orthophoto(photo, sensor, image, dem, *, gsd=None, bounds=None, grid=None, resampling="bilinear",
-               occlusion=True, tolerance=1.0, depth_spacing=None, nodata=None, invalid=None, epsg=None, out=None,
-               mask_out=None, block_rows=None, threads=2, max_bytes=None, prepass=None):
+def orthophoto(
+    photo,
+    sensor,
+    image,
+    dem,
+    *,
+    gsd=None,
+    bounds=None,
+    grid=None,
+    resampling="bilinear",
+    occlusion=True,
+    tolerance=1.0,
+    depth_spacing=None,
+    nodata=None,
+    invalid=None,
+    epsg=None,
+    out=None,
+    mask_out=None,
+    block_rows=None,
+    threads=2,
+    max_bytes=None,
+    prepass=None,
+):
     """Orthophoto by differential rectification on a DEM, with occlusion masking.
 
     Parameters
@@ -577,34 +626,47 @@ def orthophoto(photo, sensor, image, dem, *, gsd=None, bounds=None, grid=None, r
     if not (math.isfinite(tolerance) and tolerance > 0):
         raise InputError(f"tolerance must be a positive number of metres, got {tolerance!r}")
     if dem.min_height >= photo.Z0:
-        raise BehindCameraError(f"the whole DEM ({dem.min_height:.1f}..{dem.max_height:.1f} m) lies at or above "
-                                f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0 and the DEM's "
-                                f"height datum")
+        raise BehindCameraError(
+            f"the whole DEM ({dem.min_height:.1f}..{dem.max_height:.1f} m) lies at or above "
+            f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0 and the DEM's "
+            f"height datum"
+        )
     epsg = dem.epsg if epsg is None else epsg
     if grid is None and bounds is None:
         edge = sensor.edge_pixels(max(4.0, sensor.width_px / 64))
         up = image_ray(photo, np.column_stack(sensor.pixel_to_photo(edge[:, 0], edge[:, 1])))[:, 2] >= -1e-9
-        if up.any():   # before following rays to the horizon through the whole DEM
-            raise BehindCameraError(f"photo {photo.name!r} sees the horizon ({int(up.sum())} of {up.size} edge rays "
-                                    f"point at or above it), so its footprint is unbounded; give the ground area "
-                                    f"(bounds) explicitly")
+        if up.any():  # before following rays to the horizon through the whole DEM
+            raise BehindCameraError(
+                f"photo {photo.name!r} sees the horizon ({int(up.sum())} of {up.size} edge rays "
+                f"point at or above it), so its footprint is unbounded; give the ground area "
+                f"(bounds) explicitly"
+            )
     footprint, status = footprint_on_dem(photo, sensor, dem)
     if grid is None:
         if bounds is None:
             if np.any(status == "camera below terrain"):
-                raise BehindCameraError(f"the DEM reaches above the camera of photo {photo.name!r} (Z0 = {photo.Z0} m) "
-                                        f"where it stands; check Z0 and the DEM's height datum")
+                raise BehindCameraError(
+                    f"the DEM reaches above the camera of photo {photo.name!r} (Z0 = {photo.Z0} m) "
+                    f"where it stands; check Z0 and the DEM's height datum"
+                )
             if np.any(status == "above horizon"):
-                raise BehindCameraError(f"photo {photo.name!r} sees the horizon ({int(np.sum(status == 'above horizon'))} "
-                                        f"edge rays point at or above it), so its footprint is unbounded; give the "
-                                        f"ground area (bounds) explicitly")
+                raise BehindCameraError(
+                    f"photo {photo.name!r} sees the horizon ({int(np.sum(status == 'above horizon'))} "
+                    f"edge rays point at or above it), so its footprint is unbounded; give the "
+                    f"ground area (bounds) explicitly"
+                )
             if np.any(status != "ok"):
                 n = int(np.sum(status != "ok"))
-                raise _dem_bounds_error(dem, f"{n} of {status.size} rays along the image edge leave the DEM "
-                                                     f"before they reach the terrain")
+                raise _dem_bounds_error(
+                    dem, f"{n} of {status.size} rays along the image edge leave the DEM before they reach the terrain"
+                )
             xmin, ymin, xmax, ymax = dem.valid_bounds
-            bounds = (max(footprint[:, 0].min(), xmin), max(footprint[:, 1].min(), ymin),
-                      min(footprint[:, 0].max(), xmax), min(footprint[:, 1].max(), ymax))
+            bounds = (
+                max(footprint[:, 0].min(), xmin),
+                max(footprint[:, 1].min(), ymin),
+                min(footprint[:, 0].max(), xmax),
+                min(footprint[:, 1].max(), ymax),
+            )
         else:
             try:
                 bounds = tuple(float(v) for v in bounds)
@@ -618,9 +680,11 @@ def orthophoto(photo, sensor, image, dem, *, gsd=None, bounds=None, grid=None, r
         grid = Georeference.from_bounds(*bounds, _check_gsd(gsd), epsg=epsg)
     heights = _DemHeights(dem, grid)
     if heights.z_range[1] >= photo.Z0:
-        raise BehindCameraError(f"the DEM reaches {heights.z_range[1]:.1f} m inside the orthophoto area, at or above "
-                                f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0, the DEM's height "
-                                f"datum or the bounds")
+        raise BehindCameraError(
+            f"the DEM reaches {heights.z_range[1]:.1f} m inside the orthophoto area, at or above "
+            f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0, the DEM's height "
+            f"datum or the bounds"
+        )
     depth = occl = None
     if occlusion:
         depth = depth_map(photo, sensor, dem, spacing=depth_spacing, tolerance=tolerance)
@@ -630,14 +694,37 @@ def orthophoto(photo, sensor, image, dem, *, gsd=None, bounds=None, grid=None, r
         if step >= 2:
             occl.prepare(grid, step)
     mapper = _GridMapper(photo, sensor, src, grid, method, nodata, invalid, heights, occl)
-    img, codes, counts, path = _run(mapper, out=out, mask_out=mask_out, block_rows=block_rows, threads=threads,
-                                    max_bytes=max_bytes, what="the orthophoto")
+    img, codes, counts, path = _run(
+        mapper,
+        out=out,
+        mask_out=mask_out,
+        block_rows=block_rows,
+        threads=threads,
+        max_bytes=max_bytes,
+        what="the orthophoto",
+    )
     ok = status == "ok"
-    return Orthophoto(image=img, codes=codes, georef=grid, gsd=grid.cell_size, height=None,
-                      corners_image=sensor.corners, corners_ground=_corner_hits(footprint, status, sensor),
-                      resampling=method, nodata=nodata, counts=_counts(counts), path=path, photo=photo,
-                      sensor=sensor, _source=src, dem=dem, depth=depth, tolerance=tolerance,
-                      exact_tests=occl.exact if occl else 0, footprint=footprint[ok])
+    return Orthophoto(
+        image=img,
+        codes=codes,
+        georef=grid,
+        gsd=grid.cell_size,
+        height=None,
+        corners_image=sensor.corners,
+        corners_ground=_corner_hits(footprint, status, sensor),
+        resampling=method,
+        nodata=nodata,
+        counts=_counts(counts),
+        path=path,
+        photo=photo,
+        sensor=sensor,
+        _source=src,
+        dem=dem,
+        depth=depth,
+        tolerance=tolerance,
+        exact_tests=occl.exact if occl else 0,
+        footprint=footprint[ok],
+    )
 
 
 def _corner_hits(footprint, status, sensor):
@@ -651,4 +738,3 @@ def _corner_hits(footprint, status, sensor):
         if status[i] == "ok":
             out[k] = footprint[i]
     return out
-

@@ -39,6 +39,7 @@ _PLANES = {"XY": (0, 1), "XZ": (0, 2), "YZ": (1, 2)}
 
 # ----------------------------------------------------------------------------- error ellipsoid
 
+
 @dataclass(frozen=True)
 class ErrorEllipsoid:
     """Error ellipsoid(s) of 3 x 3 covariance matrices (see :func:`error_ellipsoid`).
@@ -129,9 +130,10 @@ class ErrorEllipsoid:
         n = _check_n(n, 4)
         t = np.linspace(0.0, np.pi, n)
         u = np.linspace(0.0, 2.0 * np.pi, n)
-        sphere = np.stack([np.outer(np.sin(t), np.cos(u)), np.outer(np.sin(t), np.sin(u)),
-                           np.outer(np.cos(t), np.ones(n))], axis=-1)          # (n, n, 3)
-        scaled = self.directions * self.axes[..., None, :]                      # (..., 3, 3) = D diag(a)
+        sphere = np.stack(
+            [np.outer(np.sin(t), np.cos(u)), np.outer(np.sin(t), np.sin(u)), np.outer(np.cos(t), np.ones(n))], axis=-1
+        )  # (n, n, 3)
+        scaled = self.directions * self.axes[..., None, :]  # (..., 3, 3) = D diag(a)
         pts = np.einsum("...ij,abj->...abi", scaled, sphere)
         return pts + _centre(centre, self.shape)[..., None, None, :]
 
@@ -165,7 +167,7 @@ class ErrorEllipsoid:
         lam, vec = np.linalg.eigh(sub)
         lam = np.clip(lam, 0.0, None)
         t = np.linspace(0.0, 2.0 * np.pi, n)
-        circle = np.stack([np.cos(t), np.sin(t)], axis=-1)                       # (n, 2)
+        circle = np.stack([np.cos(t), np.sin(t)], axis=-1)  # (n, 2)
         scaled = vec * (self.scale * np.sqrt(lam))[..., None, :]
         pts = np.einsum("...ij,aj->...ai", scaled, circle)
         c = _centre(centre, self.shape)[..., [i, j]]
@@ -203,18 +205,22 @@ def _check_covariance(covariance):
     bad = ~np.isfinite(C).all(axis=(-2, -1))
     if np.any(bad):
         where = np.argwhere(bad)[0].tolist() if bad.ndim else []
-        raise InputError(f"covariance contains NaN or infinite values ({int(bad.sum())} matrix(es), "
-                         f"first at index {where}); a point whose intersection failed has a NaN covariance "
-                         "-- select the points with result.ok first")
+        raise InputError(
+            f"covariance contains NaN or infinite values ({int(bad.sum())} matrix(es), "
+            f"first at index {where}); a point whose intersection failed has a NaN covariance "
+            "-- select the points with result.ok first"
+        )
     Ct = np.swapaxes(C, -1, -2)
     size = np.abs(C).max(axis=(-2, -1))
     asym = np.abs(C - Ct).max(axis=(-2, -1))
     bad = asym > SYMMETRY_TOLERANCE * size
     if np.any(bad):
         k = tuple(np.argwhere(bad)[0]) if bad.ndim else ()
-        raise InputError(f"covariance is not symmetric (largest |C - C^T| = {float(asym[k]):.3g} against "
-                         f"max |C| = {float(size[k]):.3g}, at index {[int(i) for i in k]}); a covariance matrix must equal "
-                         "its transpose")
+        raise InputError(
+            f"covariance is not symmetric (largest |C - C^T| = {float(asym[k]):.3g} against "
+            f"max |C| = {float(size[k]):.3g}, at index {[int(i) for i in k]}); a covariance matrix must equal "
+            "its transpose"
+        )
     return 0.5 * (C + Ct)
 
 
@@ -275,19 +281,20 @@ def error_ellipsoid(covariance, probability=None):
             raise InputError(f"probability must lie strictly between 0 and 1 (e.g. 0.95), got {p}")
         probability = p
         scale = float(np.sqrt(chi2.ppf(p, 3)))
-    lam, vec = np.linalg.eigh(C)                 # ascending
+    lam, vec = np.linalg.eigh(C)  # ascending
     lam, vec = lam[..., ::-1], vec[..., :, ::-1]  # descending
     small = lam[..., -1] <= 3 * np.finfo(float).eps * lam[..., 0]
     if np.any(small):
         k = tuple(np.argwhere(small)[0]) if small.ndim else ()
-        raise InputError(f"covariance is not positive definite (eigenvalues {np.round(lam[k], 12).tolist()} m^2, "
-                         f"at index {[int(i) for i in k]}); every direction must have a positive variance -- a singular "
-                         "covariance means the point is not determined in some direction")
+        raise InputError(
+            f"covariance is not positive definite (eigenvalues {np.round(lam[k], 12).tolist()} m^2, "
+            f"at index {[int(i) for i in k]}); every direction must have a positive variance -- a singular "
+            "covariance means the point is not determined in some direction"
+        )
     # sign convention: the largest-magnitude component of each axis direction is positive
     big = np.take_along_axis(vec, np.argmax(np.abs(vec), axis=-2)[..., None, :], axis=-2)
     vec = vec * np.where(big < 0, -1.0, 1.0)
-    return ErrorEllipsoid(axes=scale * np.sqrt(lam), directions=vec, covariance=C,
-                          probability=probability, scale=scale)
+    return ErrorEllipsoid(axes=scale * np.sqrt(lam), directions=vec, covariance=C, probability=probability, scale=scale)
 
 
 def prior_covariance(result):
@@ -312,7 +319,7 @@ def prior_covariance(result):
         Q, s = np.asarray(result.cofactor, dtype=float), float(result.sigma0_prior)
     except AttributeError:
         raise InputError(f"expected a CollinearityIntersection result, got {type(result).__name__}") from None
-    return s ** 2 * Q
+    return s**2 * Q
 
 
 def minimal_detectable_blunder(result, *, power=0.8, weights=None):
@@ -382,6 +389,7 @@ def minimal_detectable_blunder(result, *, power=0.8, weights=None):
 
 
 # ----------------------------------------------------------------------------- normal case
+
 
 @dataclass(frozen=True)
 class NormalCasePrecision:
@@ -490,13 +498,20 @@ def normal_case_precision(H, B, f, sigma_image, *, sigma_parallax=None):
     B = _positive("air base B", B, "m")
     f = _positive("focal length f", f, "mm")
     s = _positive("sigma_image", sigma_image, "mm", allow_zero=True)
-    spx = np.sqrt(2.0) * s if sigma_parallax is None else _positive("sigma_parallax", sigma_parallax, "mm",
-                                                                      allow_zero=True)
+    spx = (
+        np.sqrt(2.0) * s
+        if sigma_parallax is None
+        else _positive("sigma_parallax", sigma_parallax, "mm", allow_zero=True)
+    )
     try:
         H, B, f, s, spx = np.broadcast_arrays(H, B, f, s, spx)
     except ValueError:
         raise InputError("H, B, f, sigma_image and sigma_parallax must broadcast against each other") from None
-    mb = H / f                                  # m per mm
-    return NormalCasePrecision(sigma_XY=_out(mb * s), sigma_Z=_out(H / B * mb * spx),
-                               sigma_parallax=_out(spx * 1.0), image_scale=_out(1000.0 * mb),
-                               base_height_ratio=_out(B / H))
+    mb = H / f  # m per mm
+    return NormalCasePrecision(
+        sigma_XY=_out(mb * s),
+        sigma_Z=_out(H / B * mb * spx),
+        sigma_parallax=_out(spx * 1.0),
+        image_scale=_out(1000.0 * mb),
+        base_height_ratio=_out(B / H),
+    )

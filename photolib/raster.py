@@ -176,8 +176,12 @@ class Georeference:
         """Outer cell edges (xmin, ymin, xmax, ymax), m."""
         rows, cols = self.shape
         h = self.cell_size / 2
-        return (self.x_origin - h, self.y_origin - (rows - 0.5) * self.cell_size,
-                self.x_origin + (cols - 0.5) * self.cell_size, self.y_origin + h)
+        return (
+            self.x_origin - h,
+            self.y_origin - (rows - 0.5) * self.cell_size,
+            self.x_origin + (cols - 0.5) * self.cell_size,
+            self.y_origin + h,
+        )
 
     @property
     def size(self):
@@ -188,27 +192,35 @@ class Georeference:
         """Ground coordinates (X, Y), m, of (fractional) grid positions; whole numbers are cell centres."""
         if np.isscalar(row) and np.isscalar(col):
             return (self.x_origin + float(col) * self.cell_size, self.y_origin - float(row) * self.cell_size)
-        return (self.x_origin + np.asarray(col, dtype=float) * self.cell_size,
-                self.y_origin - np.asarray(row, dtype=float) * self.cell_size)
+        return (
+            self.x_origin + np.asarray(col, dtype=float) * self.cell_size,
+            self.y_origin - np.asarray(row, dtype=float) * self.cell_size,
+        )
 
     def rowcol_of(self, X, Y):
         """Fractional grid position (row, col) of ground coordinates (inverse of :meth:`xy_of`)."""
         if np.isscalar(X) and np.isscalar(Y):
             return ((self.y_origin - float(Y)) / self.cell_size, (float(X) - self.x_origin) / self.cell_size)
-        return ((self.y_origin - np.asarray(Y, dtype=float)) / self.cell_size,
-                (np.asarray(X, dtype=float) - self.x_origin) / self.cell_size)
+        return (
+            (self.y_origin - np.asarray(Y, dtype=float)) / self.cell_size,
+            (np.asarray(X, dtype=float) - self.x_origin) / self.cell_size,
+        )
 
     def cell_centres(self):
         """X of the column centres (shape (cols,)) and Y of the row centres (shape (rows,)), m."""
         rows, cols = self.shape
-        return (self.x_origin + self.cell_size * np.arange(cols),
-                self.y_origin - self.cell_size * np.arange(rows))
+        return (self.x_origin + self.cell_size * np.arange(cols), self.y_origin - self.cell_size * np.arange(rows))
 
     def rows(self, start, stop):
         """The georeference of the row block ``start:stop``."""
         stop = min(stop, self.shape[0])
-        return Georeference(self.x_origin, self.y_origin - start * self.cell_size, self.cell_size,
-                            (stop - start, self.shape[1]), self.epsg)
+        return Georeference(
+            self.x_origin,
+            self.y_origin - start * self.cell_size,
+            self.cell_size,
+            (stop - start, self.shape[1]),
+            self.epsg,
+        )
 
 
 @dataclass
@@ -385,8 +397,14 @@ def write_image(path, image):
     if path.suffix.lower() in (".tif", ".tiff"):
         import tifffile
 
-        tifffile.imwrite(path, image, photometric="rgb" if image.ndim == 3 else "minisblack",
-                         compression="zlib", metadata=None, software="photolib")
+        tifffile.imwrite(
+            path,
+            image,
+            photometric="rgb" if image.ndim == 3 else "minisblack",
+            compression="zlib",
+            metadata=None,
+            software="photolib",
+        )
     else:
         import skimage.io
 
@@ -415,7 +433,7 @@ def epsg_from_crs(crs):
         return None
     m = re.fullmatch(r"\s*EPSG:(\d{1,5})\s*", str(crs), flags=re.IGNORECASE)
     if not m:
-        raise InputError(f"crs {crs!r} cannot be written to a GeoTIFF: give it as \"EPSG:<code>\", e.g. \"EPSG:32639\"")
+        raise InputError(f'crs {crs!r} cannot be written to a GeoTIFF: give it as "EPSG:<code>", e.g. "EPSG:32639"')
     return _check_epsg(int(m.group(1)), "crs EPSG code")
 
 
@@ -503,8 +521,9 @@ def georeference_from_tags(tags, shape, path="raster"):
         kind = "geographic (longitude/latitude)" if keys[_KEY_MODEL_TYPE] == _MODEL_TYPE_GEOGRAPHIC else "non-projected"
         raise RasterFormatError(f"'{path}': the raster is in {kind} coordinates; photolib needs projected metres")
     if keys.get(_KEY_PROJ_LINEAR_UNITS, _UNIT_METRE) != _UNIT_METRE:
-        raise RasterFormatError(f"'{path}': ProjLinearUnitsGeoKey = {keys[_KEY_PROJ_LINEAR_UNITS]}, only metres "
-                                f"(9001) are supported")
+        raise RasterFormatError(
+            f"'{path}': ProjLinearUnitsGeoKey = {keys[_KEY_PROJ_LINEAR_UNITS]}, only metres (9001) are supported"
+        )
     raster_type = keys.get(_KEY_RASTER_TYPE, _RASTER_PIXEL_IS_AREA)
     if raster_type not in (_RASTER_PIXEL_IS_AREA, _RASTER_PIXEL_IS_POINT):
         raise RasterFormatError(f"'{path}': unknown GTRasterTypeGeoKey {raster_type} (1 = area, 2 = point)")
@@ -523,11 +542,14 @@ def georeference_from_tags(tags, shape, path="raster"):
         sx, sy, i, j, x_tie, y_tie = m[0, 0], -m[1, 1], 0.0, 0.0, m[0, 3], m[1, 3]
     else:
         if scale is None or tiepoint is None:
-            raise RasterFormatError(f"'{path}' has no georeference (ModelPixelScaleTag + ModelTiepointTag or "
-                                    f"ModelTransformationTag)")
+            raise RasterFormatError(
+                f"'{path}' has no georeference (ModelPixelScaleTag + ModelTiepointTag or ModelTransformationTag)"
+            )
         if len(scale) < 2 or len(tiepoint) != 6:
-            raise RasterFormatError(f"'{path}': need one tiepoint and a pixel scale; got {len(tiepoint) // 6} "
-                                    f"tiepoint(s), scale {tuple(scale)}")
+            raise RasterFormatError(
+                f"'{path}': need one tiepoint and a pixel scale; got {len(tiepoint) // 6} "
+                f"tiepoint(s), scale {tuple(scale)}"
+            )
         sx, sy = float(scale[0]), float(scale[1])
         i, j, _, x_tie, y_tie, _ = (float(v) for v in tiepoint)
     if not (sx > 0 and sy > 0):
@@ -618,17 +640,18 @@ def _tile_stream(blocks, rows, cols, bands, dtype, tile, fill):
     for block in blocks:
         block = np.asarray(block)
         if block.shape[1:] != ((cols, bands) if bands > 1 else (cols,)):
-            raise InputError(f"row block of shape {block.shape} does not match the raster ({cols} columns, "
-                             f"{bands} band(s))")
+            raise InputError(
+                f"row block of shape {block.shape} does not match the raster ({cols} columns, {bands} band(s))"
+            )
         start = 0
         while start < block.shape[0]:
             n = min(th - filled, block.shape[0] - start)
-            buf[filled:filled + n, :cols] = block[start:start + n]
+            buf[filled : filled + n, :cols] = block[start : start + n]
             filled += n
             start += n
             if filled == th:
                 for k in range(ntx):
-                    yield buf[:, k * tw:(k + 1) * tw].copy()
+                    yield buf[:, k * tw : (k + 1) * tw].copy()
                 done += th
                 filled = 0
                 buf[...] = fill
@@ -636,11 +659,23 @@ def _tile_stream(blocks, rows, cols, bands, dtype, tile, fill):
         raise InputError(f"the row blocks hold {done + filled} rows, the raster has {rows}")
     if filled:
         for k in range(ntx):
-            yield buf[:, k * tw:(k + 1) * tw].copy()
+            yield buf[:, k * tw : (k + 1) * tw].copy()
 
 
-def write_geotiff(path, data, georef, *, nodata=None, dtype=None, bands=None, tile=256, compression="zlib",
-                  level=6, world=True, threads=2):
+def write_geotiff(
+    path,
+    data,
+    georef,
+    *,
+    nodata=None,
+    dtype=None,
+    bands=None,
+    tile=256,
+    compression="zlib",
+    level=6,
+    world=True,
+    threads=2,
+):
     """Write a georeferenced, tiled, compressed GeoTIFF (and its ``.tfw`` world file).
 
     Parameters
@@ -693,7 +728,7 @@ def write_geotiff(path, data, georef, *, nodata=None, dtype=None, bands=None, ti
         if data.ndim == 3 and data.shape[2] == 1:
             data = data[..., 0]
         dtype, bands = data.dtype, (data.shape[2] if data.ndim == 3 else 1)
-        blocks = (data[s:s + tile] for s in range(0, rows, tile))
+        blocks = (data[s : s + tile] for s in range(0, rows, tile))
     else:
         if dtype is None or bands is None:
             raise InputError("write_geotiff: give dtype and bands when data is an iterator of row blocks")
@@ -706,10 +741,20 @@ def write_geotiff(path, data, georef, *, nodata=None, dtype=None, bands=None, ti
     photometric = "rgb" if bands == 3 and dtype.kind == "u" else "minisblack"
     shape = (rows, cols) + ((bands,) if bands > 1 else ())
     kwargs = dict(compression=compression, compressionargs={"level": int(level)}) if compression else {}
-    tifffile.imwrite(path, _tile_stream(blocks, rows, cols, bands, dtype, (tile, tile), fill), shape=shape,
-                     dtype=dtype, tile=(tile, tile), photometric=photometric, planarconfig="contig",
-                     metadata=None, software="photolib", extratags=geotiff_tags(georef, nodata),
-                     maxworkers=max(1, int(threads)), **kwargs)
+    tifffile.imwrite(
+        path,
+        _tile_stream(blocks, rows, cols, bands, dtype, (tile, tile), fill),
+        shape=shape,
+        dtype=dtype,
+        tile=(tile, tile),
+        photometric=photometric,
+        planarconfig="contig",
+        metadata=None,
+        software="photolib",
+        extratags=geotiff_tags(georef, nodata),
+        maxworkers=max(1, int(threads)),
+        **kwargs,
+    )
     if world:
         write_world_file(path, georef)
     return path

@@ -161,8 +161,10 @@ def nominal_gsd(photo, sensor, height):
     if not math.isfinite(Z):
         raise InputError(f"height must be finite (m), got {height!r}")
     if not Z < photo.Z0:
-        raise BehindCameraError(f"the height {Z} m is not below the camera of photo {photo.name!r} "
-                                f"(Z0 = {photo.Z0} m); check Z0 and the heights' datum")
+        raise BehindCameraError(
+            f"the height {Z} m is not below the camera of photo {photo.name!r} "
+            f"(Z0 = {photo.Z0} m); check Z0 and the heights' datum"
+        )
     return sensor.pixel_size * (photo.Z0 - Z) / photo.camera.f
 
 
@@ -245,7 +247,8 @@ def image_footprint(photo, sensor, height):
     except BehindCameraError as e:
         raise BehindCameraError(
             f"object-space rectification onto Z = {height} m: {e}; if the photo sees the horizon, "
-            f"give the ground area (bounds) explicitly") from None
+            f"give the ground area (bounds) explicitly"
+        ) from None
 
 
 def collinearity_grid(photo, X, Y, Z):
@@ -375,8 +378,9 @@ def resample(image, rows, cols, method="bilinear", *, invalid=None):
         for b in range(nb):
             out[..., b] = ndimage.map_coordinates(src[..., b], coords, order=order, mode="nearest", output=dtype)
         if invalid is not None:
-            bad = ndimage.map_coordinates(np.asarray(invalid, dtype=np.float32), coords, order=order,
-                                          mode="nearest", output=np.float32)
+            bad = ndimage.map_coordinates(
+                np.asarray(invalid, dtype=np.float32), coords, order=order, mode="nearest", output=np.float32
+            )
             ok &= ~(bad > 0)
     out[~ok] = 0
     return (out[..., 0] if np.ndim(image) == 2 else out), ok
@@ -494,8 +498,9 @@ def _fill(values, ok, nodata):
     return values
 
 
-def rectify_image_space(photo, sensor, image, *, resampling="bilinear", pixel_size=None, nodata=None,
-                        invalid=None, block_rows=None):
+def rectify_image_space(
+    photo, sensor, image, *, resampling="bilinear", pixel_size=None, nodata=None, invalid=None, block_rows=None
+):
     """Image-space rectification: the equivalent vertical photo (lecture section 5, way 1).
 
     The output grid lies in the vertical photo's image plane with square pixels of
@@ -553,25 +558,29 @@ def rectify_image_space(photo, sensor, image, *, resampling="bilinear", pixel_si
     H = rectification_homography(photo)
     w = np.column_stack([sensor.corners, np.ones(4)]) @ H.T
     if np.any(w[:, 2] <= 1e-9 * np.abs(w[:, :2]).max()):
-        raise BehindCameraError(f"photo {photo.name!r} sees the horizon: a corner ray points at or above it, "
-                                f"so the equivalent vertical photo would be infinite; rectify in object space "
-                                f"with explicit bounds instead")
+        raise BehindCameraError(
+            f"photo {photo.name!r} sees the horizon: a corner ray points at or above it, "
+            f"so the equivalent vertical photo would be infinite; rectify in object space "
+            f"with explicit bounds instead"
+        )
     corners = w[:, :2] / w[:, 2:]
     xmin, ymax = np.floor(corners[:, 0].min() / p_out) * p_out, np.ceil(corners[:, 1].max() / p_out) * p_out
     cols = int(np.ceil((corners[:, 0].max() - xmin) / p_out - 1e-9))
     rows = int(np.ceil((ymax - corners[:, 1].min()) / p_out - 1e-9))
     nbands = 1 if src.ndim == 2 else src.shape[2]
-    check_memory(rows * cols * (src.dtype.itemsize * nbands + 1) + src.shape[0] * src.shape[1] * 8,
-                 f"the {cols} x {rows} px vertical photo")
+    check_memory(
+        rows * cols * (src.dtype.itemsize * nbands + 1) + src.shape[0] * src.shape[1] * 8,
+        f"the {cols} x {rows} px vertical photo",
+    )
     A_out = np.array([[p_out, 0.0, xmin + 0.5 * p_out], [0.0, -p_out, ymax - 0.5 * p_out], [0.0, 0.0, 1.0]])
-    T = sensor.pixel_from_photo @ np.linalg.inv(H) @ A_out           # out (col, row, 1) -> in (col, row, 1)
+    T = sensor.pixel_from_photo @ np.linalg.inv(H) @ A_out  # out (col, row, 1) -> in (col, row, 1)
     order = {"nearest": 0, "bilinear": 1, "bicubic": 3}[method]
     out = np.empty((rows, cols) + src.shape[2:], dtype=src.dtype)
     valid = np.empty((rows, cols), dtype=bool)
     bad_src = None
     if invalid is not None:
         bad_src = np.asarray(invalid, dtype=bool)
-        if method == "bicubic":   # the 4 x 4 stencil reaches one pixel further than the 2 x 2 one
+        if method == "bicubic":  # the 4 x 4 stencil reaches one pixel further than the 2 x 2 one
             bad_src = ndimage.binary_dilation(bad_src, np.ones((3, 3), bool))
         bad_src = bad_src.astype(np.float64)
     block_rows = max(1, BLOCK_CELLS // cols) if block_rows is None else int(block_rows)
@@ -580,16 +589,18 @@ def rectify_image_space(photo, sensor, image, *, resampling="bilinear", pixel_si
     def block_map(r0):
         return T @ np.array([[1.0, 0.0, 0.0], [0.0, 1.0, r0], [0.0, 0.0, 1.0]])
 
-    for r0, nb in blocks:   # where the output pixels come from: inside the photo and on valid pixels
+    for r0, nb in blocks:  # where the output pixels come from: inside the photo and on valid pixels
         Tb = block_map(r0)
         cc, rr = np.meshgrid(np.arange(cols, dtype=float), np.arange(nb, dtype=float))
         q = Tb[2, 0] * cc + Tb[2, 1] * rr + Tb[2, 2]
-        ok = sensor.inside((Tb[1, 0] * cc + Tb[1, 1] * rr + Tb[1, 2]) / q,
-                           (Tb[0, 0] * cc + Tb[0, 1] * rr + Tb[0, 2]) / q)
+        ok = sensor.inside(
+            (Tb[1, 0] * cc + Tb[1, 1] * rr + Tb[1, 2]) / q, (Tb[0, 0] * cc + Tb[0, 1] * rr + Tb[0, 2]) / q
+        )
         if bad_src is not None:
-            ok &= ~(warp(bad_src, Tb, output_shape=(nb, cols), order=min(order, 1), mode="edge",
-                         preserve_range=True) > 0)
-        valid[r0:r0 + nb] = ok
+            ok &= ~(
+                warp(bad_src, Tb, output_shape=(nb, cols), order=min(order, 1), mode="edge", preserve_range=True) > 0
+            )
+        valid[r0 : r0 + nb] = ok
     src3 = src if src.ndim == 3 else src[..., None]
     out3 = out if out.ndim == 3 else out[..., None]
     for b in range(src3.shape[2]):
@@ -598,16 +609,27 @@ def rectify_image_space(photo, sensor, image, *, resampling="bilinear", pixel_si
         work = src3[..., b].astype(np.float64)
         lo, hi = work.min(), work.max()
         for r0, nb in blocks:
-            vals = warp(work, block_map(r0), output_shape=(nb, cols), order=order, mode="edge",
-                        preserve_range=True, clip=True)
+            vals = warp(
+                work, block_map(r0), output_shape=(nb, cols), order=order, mode="edge", preserve_range=True, clip=True
+            )
             if src.dtype.kind in "iu":
                 vals = np.clip(np.rint(vals), lo, hi)
-            out3[r0:r0 + nb, :, b] = vals
+            out3[r0 : r0 + nb, :, b] = vals
         del work
     for r0, nb in blocks:
-        _fill(out3[r0:r0 + nb], valid[r0:r0 + nb], nodata)
-    return VerticalPhoto(image=out, valid=valid, homography=H, photo_from_pixel=A_out, pixel_to_pixel=T,
-                         corners=corners, pixel_size=p_out, photo=photo, resampling=method, nodata=nodata)
+        _fill(out3[r0 : r0 + nb], valid[r0 : r0 + nb], nodata)
+    return VerticalPhoto(
+        image=out,
+        valid=valid,
+        homography=H,
+        photo_from_pixel=A_out,
+        pixel_to_pixel=T,
+        corners=corners,
+        pixel_size=p_out,
+        photo=photo,
+        resampling=method,
+        nodata=nodata,
+    )
 
 
 # --------------------------------------------------------------------------- #
@@ -645,9 +667,11 @@ class CellTrace:
 
     def __str__(self):
         X, Y, Z = self.ground
-        return (f"cell ({self.row}, {self.col}): ground X = {X:.3f} m, Y = {Y:.3f} m, Z = {Z:.3f} m -> "
-                f"photo x = {self.image_xy[0]:.4f} mm, y = {self.image_xy[1]:.4f} mm -> pixel row "
-                f"{self.pixel[0]:.3f}, col {self.pixel[1]:.3f} -> value {self.value} ({CODES[self.code]})")
+        return (
+            f"cell ({self.row}, {self.col}): ground X = {X:.3f} m, Y = {Y:.3f} m, Z = {Z:.3f} m -> "
+            f"photo x = {self.image_xy[0]:.4f} mm, y = {self.image_xy[1]:.4f} mm -> pixel row "
+            f"{self.pixel[0]:.3f}, col {self.pixel[1]:.3f} -> value {self.value} ({CODES[self.code]})"
+        )
 
 
 @dataclass
@@ -733,8 +757,10 @@ class Rectification:
         xmin, ymin, xmax, ymax = self.georef.bounds
         n = rows * cols
         shares = ", ".join(f"{name} {100.0 * k / n:.1f} %" for name, k in self.counts.items() if k)
-        return (f"{cols} x {rows} cells of {self.gsd:.3f} m, X {xmin:.1f}..{xmax:.1f} m, "
-                f"Y {ymin:.1f}..{ymax:.1f} m; {shares}")
+        return (
+            f"{cols} x {rows} cells of {self.gsd:.3f} m, X {xmin:.1f}..{xmax:.1f} m, "
+            f"Y {ymin:.1f}..{ymax:.1f} m; {shares}"
+        )
 
 
 class _GridMapper:
@@ -745,8 +771,8 @@ class _GridMapper:
         self.grey = np.ndim(image) == 2
         self.georef, self.method, self.nodata = georef, method, nodata
         self.invalid = None if invalid is None else np.asarray(invalid, dtype=bool)
-        self.heights = heights            # (X, Y, r0, r1) -> float or (nb, nc) array, NaN = no height; .z_range
-        self.occlusion = occlusion        # (dX, dY, dZ, rows, cols, candidates) -> bool (nb, nc)
+        self.heights = heights  # (X, Y, r0, r1) -> float or (nb, nc) array, NaN = no height; .z_range
+        self.occlusion = occlusion  # (dX, dY, dZ, rows, cols, candidates) -> bool (nb, nc)
         self.X, self.Y = georef.cell_centres()
         self.in_front = self._all_in_front()
 
@@ -792,7 +818,10 @@ class _GridMapper:
     def blocks(self, block_rows, threads):
         """Yield (r0, values, codes) in order, computing up to ``threads`` blocks at once."""
         starts = list(range(0, self.georef.shape[0], block_rows))
-        work = lambda s: (s, *self.block(s, min(s + block_rows, self.georef.shape[0])))
+
+        def work(s):
+            return (s, *self.block(s, min(s + block_rows, self.georef.shape[0])))
+
         if threads <= 1 or len(starts) == 1:
             for s in starts:
                 yield work(s)
@@ -817,14 +846,17 @@ def _run(mapper, *, out, mask_out, block_rows, threads, max_bytes, what):
     counts = np.zeros(len(CODES), dtype=np.int64)
     shape = (rows, cols) if mapper.grey else (rows, cols, nbands)
     if out is None:
-        check_memory(rows * cols * (dtype.itemsize * nbands + 1), f"{what} ({cols} x {rows} cells)",
-                     max_bytes=max_bytes, hint="write it to a GeoTIFF instead (out=...), or choose a larger "
-                     "cell size or smaller bounds")
+        check_memory(
+            rows * cols * (dtype.itemsize * nbands + 1),
+            f"{what} ({cols} x {rows} cells)",
+            max_bytes=max_bytes,
+            hint="write it to a GeoTIFF instead (out=...), or choose a larger cell size or smaller bounds",
+        )
         image = np.empty(shape, dtype=dtype)
         codes = np.empty((rows, cols), dtype=np.uint8)
         for r0, v, c in mapper.blocks(block_rows, threads):
-            image[r0:r0 + c.shape[0]] = v if not mapper.grey else v[..., 0]
-            codes[r0:r0 + c.shape[0]] = c
+            image[r0 : r0 + c.shape[0]] = v if not mapper.grey else v[..., 0]
+            codes[r0 : r0 + c.shape[0]] = c
             counts += np.bincount(c.ravel(), minlength=len(CODES))
         return image, codes, counts, None
 
@@ -918,9 +950,26 @@ class _Plane:
         return self.Z
 
 
-def rectify_object_space(photo, sensor, image, *, height=None, dem=None, gsd=None, bounds=None, grid=None,
-                         resampling="bilinear", nodata=None, invalid=None, epsg=None, out=None, mask_out=None,
-                         block_rows=None, threads=2, max_bytes=None):
+def rectify_object_space(
+    photo,
+    sensor,
+    image,
+    *,
+    height=None,
+    dem=None,
+    gsd=None,
+    bounds=None,
+    grid=None,
+    resampling="bilinear",
+    nodata=None,
+    invalid=None,
+    epsg=None,
+    out=None,
+    mask_out=None,
+    block_rows=None,
+    threads=2,
+    max_bytes=None,
+):
     """Object-space rectification onto a horizontal plane (lecture section 5, steps 1-6).
 
     Parameters
@@ -997,8 +1046,9 @@ def rectify_object_space(photo, sensor, image, *, height=None, dem=None, gsd=Non
     if not math.isfinite(Z):
         raise InputError(f"plane height must be finite, got {height!r}")
     if not Z < photo.Z0:
-        raise BehindCameraError(f"the plane Z = {Z} m is not below the camera of photo {photo.name!r} "
-                                f"(Z0 = {photo.Z0} m)")
+        raise BehindCameraError(
+            f"the plane Z = {Z} m is not below the camera of photo {photo.name!r} (Z0 = {photo.Z0} m)"
+        )
     corners_ground = image_footprint(photo, sensor, Z) if (grid is None and bounds is None) else None
     if grid is None:
         gsd = nominal_gsd(photo, sensor, Z) if gsd is None else _check_gsd(gsd)
@@ -1009,9 +1059,28 @@ def rectify_object_space(photo, sensor, image, *, height=None, dem=None, gsd=Non
         except BehindCameraError:
             corners_ground = np.full((4, 3), np.nan)
     mapper = _GridMapper(photo, sensor, src, grid, method, nodata, invalid, _Plane(Z))
-    img, codes, counts, path = _run(mapper, out=out, mask_out=mask_out, block_rows=block_rows, threads=threads,
-                                    max_bytes=max_bytes, what="the rectified image")
-    return Rectification(image=img, codes=codes, georef=grid, gsd=grid.cell_size, height=Z,
-                         corners_image=sensor.corners, corners_ground=corners_ground, resampling=method,
-                         nodata=nodata, counts=_counts(counts), path=path, photo=photo, sensor=sensor,
-                         _source=src)
+    img, codes, counts, path = _run(
+        mapper,
+        out=out,
+        mask_out=mask_out,
+        block_rows=block_rows,
+        threads=threads,
+        max_bytes=max_bytes,
+        what="the rectified image",
+    )
+    return Rectification(
+        image=img,
+        codes=codes,
+        georef=grid,
+        gsd=grid.cell_size,
+        height=Z,
+        corners_image=sensor.corners,
+        corners_ground=corners_ground,
+        resampling=method,
+        nodata=nodata,
+        counts=_counts(counts),
+        path=path,
+        photo=photo,
+        sensor=sensor,
+        _source=src,
+    )

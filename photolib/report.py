@@ -104,11 +104,17 @@ class SlideComparison:
         lines = [self.title] if self.title else []
         lines.append("  ".join(str(h).ljust(w) for h, w in zip(head, widths)).rstrip())
         for r in body:
-            lines.append("  ".join([r[0].ljust(widths[0])] + [str(v).rjust(w) for v, w in zip(r[1:4], widths[1:4])]
-                                   + [r[4]]).rstrip())
+            lines.append(
+                "  ".join(
+                    [r[0].ljust(widths[0])] + [str(v).rjust(w) for v, w in zip(r[1:4], widths[1:4])] + [r[4]]
+                ).rstrip()
+            )
         n_bad = int((~self.agrees).sum())
-        lines.append("all entries agree with the slide at its printed precision" if n_bad == 0 else
-                     f"{n_bad} of {len(self.rows)} entries differ from the slide at its printed precision")
+        lines.append(
+            "all entries agree with the slide at its printed precision"
+            if n_bad == 0
+            else f"{n_bad} of {len(self.rows)} entries differ from the slide at its printed precision"
+        )
         return "\n".join(lines)
 
 
@@ -150,10 +156,7 @@ def compare_with_slide(computed, printed, labels=None, title="", slack=0):
         text = str(p[idx])
         dec = printed_decimals(text)
         value = float(c[idx])
-        ok = abs(round(value, dec) - float(text)) <= 10.0 ** -dec * (slack + 0.5)
-        if labels is not None:
-            label = labels[len(rows)]
-        else:
-            label = "[" + ",".join(str(i + 1) for i in idx) + "]"
+        ok = abs(round(value, dec) - float(text)) <= 10.0**-dec * (slack + 0.5)
+        label = labels[len(rows)] if labels is not None else "[" + ",".join(str(i + 1) for i in idx) + "]"
         rows.append((label, value, text, value - float(text), ok))
     return SlideComparison(title, rows)

@@ -41,17 +41,27 @@ from .orientation import Photo
 from .raster import Georeference, check_memory
 from .sensor import Sensor
 
-__all__ = ["ground_texture", "synthetic_photo", "SyntheticPhoto", "ridge_dem", "photo_footprint_bounds",
-           "texture_for_photo", "Scene", "load_scene", "cache_dir", "SEED"]
+__all__ = [
+    "ground_texture",
+    "synthetic_photo",
+    "SyntheticPhoto",
+    "ridge_dem",
+    "photo_footprint_bounds",
+    "texture_for_photo",
+    "Scene",
+    "load_scene",
+    "cache_dir",
+    "SEED",
+]
 
 #: Default seed of the texture.
 SEED = 20260505
 
 # Texture layout, m.
-_FIELD_ANGLE = np.radians(17.0)       # field grid rotation (anticlockwise from X)
-_FIELD_SIZE = (120.0, 80.0)           # field length along / across the rotated axes
-_GRID_SPACING = 100.0                 # survey grid lines along X and Y
-_TREE_CELL = 25.0                     # at most one tree per 25 m x 25 m cell
+_FIELD_ANGLE = np.radians(17.0)  # field grid rotation (anticlockwise from X)
+_FIELD_SIZE = (120.0, 80.0)  # field length along / across the rotated axes
+_GRID_SPACING = 100.0  # survey grid lines along X and Y
+_TREE_CELL = 25.0  # at most one tree per 25 m x 25 m cell
 _ROADS = ((1100.0, 900.0, 32.0), (1500.0, 600.0, 101.0), (700.0, 1300.0, -8.0))  # through (X, Y) m, at deg from X
 
 
@@ -88,14 +98,14 @@ def _value_noise(X, Y, scale, seed):
 
 def _line(distance, width):
     """Soft line profile, 1 on the line, ~0 beyond ``width`` (Gaussian, band-limited)."""
-    return np.exp(-(distance / (0.6 * width)) ** 2)
+    return np.exp(-((distance / (0.6 * width)) ** 2))
 
 
 def _texture_block(X, Y, detail, seed):
     """Grey values (float64, 0..255) on the grid X (cols,) x Y (rows,)."""
     Xg, Yg = X[None, :], Y[:, None]
     c, s = np.cos(_FIELD_ANGLE), np.sin(_FIELD_ANGLE)
-    a = Xg * c + Yg * s                      # along the field rows
+    a = Xg * c + Yg * s  # along the field rows
     b = -Xg * s + Yg * c
     fa, fb = np.floor(a / _FIELD_SIZE[0]), np.floor(b / _FIELD_SIZE[1])
     ia, ib = fa.astype(np.int64), fb.astype(np.int64)
@@ -139,7 +149,7 @@ def _texture_block(X, Y, detail, seed):
     cy = lj * _TREE_CELL + radius + (_TREE_CELL - 2 * radius) * _hash01(li, lj, seed + 6)
     kk = ((tj - tjb)[:, None], (ti - tib)[None, :])
     d = np.hypot(Xg - cx[kk], Yg - cy[kk]) / radius[kk]
-    crown = present[kk] * np.exp(-d ** 4)
+    crown = present[kk] * np.exp(-(d**4))
     value = value + (35 - value) * crown
     # noise at three scales
     for n, (scale, amp) in enumerate(((1.0, 28.0), (4.0, 20.0), (16.0, 16.0))):
@@ -181,7 +191,7 @@ def ground_texture(georef, *, detail=1.0, seed=SEED, block_rows=None):
     block_rows = max(1, (1 << 17) // X.size) if block_rows is None else int(block_rows)
     out = np.empty(georef.shape, dtype=np.uint8)
     for s in range(0, georef.shape[0], block_rows):
-        out[s:s + block_rows] = np.rint(_texture_block(X, Y[s:s + block_rows], float(detail), int(seed)))
+        out[s : s + block_rows] = np.rint(_texture_block(X, Y[s : s + block_rows], float(detail), int(seed)))
     return out
 
 
@@ -330,8 +340,16 @@ def synthetic_photo(photo, sensor, dem, texture, texture_georef, *, nodata=0, bl
     return SyntheticPhoto(image=image, valid=valid, nodata=nodata, ground=ground)
 
 
-def ridge_dem(*, base=100.0, crest_x=1000.0, crest_height=250.0, front=300.0, back=10.0, cell_size=10.0,
-              extent=(0.0, 0.0, 2000.0, 1500.0)):
+def ridge_dem(
+    *,
+    base=100.0,
+    crest_x=1000.0,
+    crest_height=250.0,
+    front=300.0,
+    back=10.0,
+    cell_size=10.0,
+    extent=(0.0, 0.0, 2000.0, 1500.0),
+):
     """A straight north-south ridge on flat ground, for occlusion tests.
 
     Height ``base`` everywhere except a ridge whose crest runs along X = ``crest_x`` at
@@ -441,7 +459,7 @@ def load_scene(photo_id="1", *, project=None, cache=True, refresh=False, cell=No
     from .raster import read_geotiff, read_image, write_geotiff, write_image
 
     project = load_project(data_path("scene.json")) if project is None else project
-    photo = project.photos[photo_id] if photo_id in project.photos else None
+    photo = project.photos.get(photo_id, None)
     if photo is None:
         raise InputError(f"no photo {photo_id!r} in the scene project (photos: {', '.join(project.photos)})")
     sensor = project.sensor(photo_id)
@@ -452,7 +470,10 @@ def load_scene(photo_id="1", *, project=None, cache=True, refresh=False, cell=No
     paths = {}
     if cache:
         folder = cache_dir()
-        paths = {"image": folder / f"scene_{photo_id}{tag}.tif", "texture": folder / f"scene_{photo_id}{tag}_texture.tif"}
+        paths = {
+            "image": folder / f"scene_{photo_id}{tag}.tif",
+            "texture": folder / f"scene_{photo_id}{tag}_texture.tif",
+        }
         if not refresh and all(p.is_file() for p in paths.values()):
             tex = read_geotiff(paths["texture"])
             image = read_image(paths["image"])

@@ -134,13 +134,15 @@ def fiducial_transformation(pixel, photo):
     A = np.column_stack([np.ones(n), px[:, 1], px[:, 0]])
     N = A.T @ A
     if np.linalg.cond(N) > 1e12:
-        raise SingularSystemError("the fiducial marks are (nearly) collinear: measure at least three marks "
-                                  "that span the frame (corners or side midpoints)")
-    coef = np.linalg.solve(N, A.T @ ph)            # columns: (a0, a1, a2), (b0, b1, b2)
+        raise SingularSystemError(
+            "the fiducial marks are (nearly) collinear: measure at least three marks "
+            "that span the frame (corners or side midpoints)"
+        )
+    coef = np.linalg.solve(N, A.T @ ph)  # columns: (a0, a1, a2), (b0, b1, b2)
     params = np.concatenate([coef[:, 0], coef[:, 1]])
     residuals = A @ coef - ph
     dof = 2 * n - 6
-    sigma0 = float(np.sqrt((residuals ** 2).sum() / dof)) if dof > 0 else float("nan")
+    sigma0 = float(np.sqrt((residuals**2).sum() / dof)) if dof > 0 else float("nan")
     return FiducialTransformation(params=params, pixel=px, photo=ph, residuals=residuals, sigma0=sigma0)
 
 
@@ -219,9 +221,7 @@ class Sensor:
         else:
             W, H = self.width_px, self.height_px
             # x = (c + 0.5 - W/2) p,  y = (H/2 - (r + 0.5)) p
-            A = np.array([[p, 0.0, (0.5 - W / 2) * p],
-                          [0.0, -p, (H / 2 - 0.5) * p],
-                          [0.0, 0.0, 1.0]])
+            A = np.array([[p, 0.0, (0.5 - W / 2) * p], [0.0, -p, (H / 2 - 0.5) * p], [0.0, 0.0, 1.0]])
         Ainv = np.linalg.inv(A)
         A.setflags(write=False)
         Ainv.setflags(write=False)
@@ -347,7 +347,7 @@ class Sensor:
             raise ImageSizeError(
                 f"{what} is {shape[1]} x {shape[0]} px (width x height) but camera {self.name!r} has a "
                 f"{self.width_px} x {self.height_px} px sensor; use the image taken with this camera or "
-                f"correct the camera's \"sensor\" entry"
+                f'correct the camera\'s "sensor" entry'
             )
 
 
@@ -393,17 +393,20 @@ def sensor_from_dict(doc, *, name="sensor", where=None):
     """
     where = where or f"sensor of camera {name!r}"
     if not isinstance(doc, dict):
-        raise ProjectFileError(f"{where}: expected an object {{\"width_px\": ..., \"height_px\": ..., "
-                               f"\"pixel_size\": mm}}, got {type(doc).__name__}")
+        raise ProjectFileError(
+            f'{where}: expected an object {{"width_px": ..., "height_px": ..., '
+            f'"pixel_size": mm}}, got {type(doc).__name__}'
+        )
     for key in ("width_px", "height_px", "pixel_size"):
         if key not in doc:
-            raise ProjectFileError(f"{where}: missing required key {key!r}"
-                                   + (" (mm)" if key == "pixel_size" else " (pixels)"))
+            raise ProjectFileError(
+                f"{where}: missing required key {key!r}" + (" (mm)" if key == "pixel_size" else " (pixels)")
+            )
     fid = None
     if "fiducials" in doc:
         marks = doc["fiducials"]
         if not isinstance(marks, list) or not all(isinstance(m, dict) for m in marks):
-            raise ProjectFileError(f"{where}.fiducials: expected a list of {{\"row\", \"col\", \"x\", \"y\"}} objects")
+            raise ProjectFileError(f'{where}.fiducials: expected a list of {{"row", "col", "x", "y"}} objects')
         try:
             for i, m in enumerate(marks):
                 for key in ("row", "col", "x", "y"):

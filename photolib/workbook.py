@@ -24,8 +24,13 @@ def execute_notebook(path, timeout=600):
     path = Path(path).resolve()
     nb = nbformat.read(path, as_version=4)
     nb.metadata["kernelspec"] = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=False,
-                            resources={"metadata": {"path": str(path.parent)}})
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        kernel_name="python3",
+        record_timing=False,
+        resources={"metadata": {"path": str(path.parent)}},
+    )
     client.execute()
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
@@ -38,8 +43,11 @@ def main(argv=None):
     """Command line: execute the given (or all) solution notebooks, then write student copies."""
     parser = argparse.ArgumentParser(prog="python -m photolib.workbook", description=__doc__.split("\n\n")[1])
     parser.add_argument("notebooks", nargs="*", help="notebooks to execute (default: notebooks/*.ipynb)")
-    parser.add_argument("--no-student-copies", action="store_true",
-                        help="do not regenerate the student copies afterwards (python -m photolib.exercises does)")
+    parser.add_argument(
+        "--no-student-copies",
+        action="store_true",
+        help="do not regenerate the student copies afterwards (python -m photolib.exercises does)",
+    )
     args = parser.parse_args(argv)
     paths = [Path(p) for p in args.notebooks] or sorted(NOTEBOOK_DIR.glob("*.ipynb"))
     for p in paths:

@@ -53,9 +53,11 @@ def main(argv=None):
                 write_image(paths["image"], scene.image)
                 write_geotiff(paths["texture"], scene.texture, scene.texture_georef)
             H, W = scene.image.shape
-            print(f"photo {pid}: {W} x {H} px -> {paths['image']}; texture {scene.texture.shape[1]} x "
-                  f"{scene.texture.shape[0]} cells of {scene.texture_georef.cell_size:g} m -> {paths['texture']} "
-                  f"({time.perf_counter() - t:.1f} s)")
+            print(
+                f"photo {pid}: {W} x {H} px -> {paths['image']}; texture {scene.texture.shape[1]} x "
+                f"{scene.texture.shape[0]} cells of {scene.texture_georef.cell_size:g} m -> {paths['texture']} "
+                f"({time.perf_counter() - t:.1f} s)"
+            )
     except PhotolibError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -40,14 +40,14 @@ ASC_NAME = "terrain_dem.asc"
 TIF_NAME = "terrain_dem.tif"
 
 SOURCE = "jacksboro_fault_dem.npz"
-EARTH_RADIUS = 6_371_008.8        # m, mean radius: metres per radian of latitude
+EARTH_RADIUS = 6_371_008.8  # m, mean radius: metres per radian of latitude
 
 # Output grid: cell centres X -600..3400 m, Y 2500..-700 m (north row first).
 X_ORIGIN, Y_ORIGIN = -600.0, 2500.0
 CELL_SIZE = 10.0
-SHAPE = (321, 401)               # (rows, columns)
+SHAPE = (321, 401)  # (rows, columns)
 NODATA = -9999.0
-HEIGHT_FORMAT = "%.3f"           # 1 mm
+HEIGHT_FORMAT = "%.3f"  # 1 mm
 
 # Source cell (row, column of the sample grid, row 0 = north) under the
 # centre of the output's upper-left cell. Chosen by looking at candidate
@@ -80,8 +80,11 @@ def generate() -> DEM:
     rows = SOURCE_ROW + (Y_ORIGIN - Y) / dy_m
     cols = SOURCE_COL + (X - X_ORIGIN) / dx_m
     margin = 2  # source cells kept clear of the sample's edge
-    if (min(rows.min(), cols.min()) < margin or rows.max() > elevation.shape[0] - 1 - margin
-            or cols.max() > elevation.shape[1] - 1 - margin):
+    if (
+        min(rows.min(), cols.min()) < margin
+        or rows.max() > elevation.shape[0] - 1 - margin
+        or cols.max() > elevation.shape[1] - 1 - margin
+    ):
         raise SystemExit("the window is too close to the edge of the sample DEM")
     # Cubic B-spline interpolation (prefiltered over the whole sample grid): smooth and deterministic.
     relief = ndimage.map_coordinates(elevation, [rows, cols], order=3, mode="nearest")

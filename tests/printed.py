@@ -19,7 +19,7 @@ def mismatches(computed, printed, slack=0):
     out = []
     for idx, (c, p) in enumerate(zip(computed.ravel(), flat)):
         d = decimals(p)
-        unit = 10.0 ** -d
+        unit = 10.0**-d
         if abs(round(c, d) - float(p)) > unit * (slack + 0.5):
             out.append((np.unravel_index(idx, computed.shape), c, p))
     return out

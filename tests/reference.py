@@ -14,11 +14,13 @@ def rotation_closed_form(omega, phi, kappa):
     so, co = np.sin(omega), np.cos(omega)
     sp, cp = np.sin(phi), np.cos(phi)
     sk, ck = np.sin(kappa), np.cos(kappa)
-    return np.array([
-        [cp * ck, so * sp * ck + co * sk, -co * sp * ck + so * sk],
-        [-cp * sk, -so * sp * sk + co * ck, co * sp * sk + so * ck],
-        [sp, -so * cp, co * cp],
-    ])
+    return np.array(
+        [
+            [cp * ck, so * sp * ck + co * sk, -co * sp * ck + so * sk],
+            [-cp * sk, -so * sp * sk + co * ck, co * sp * sk + so * ck],
+            [sp, -so * cp, co * cp],
+        ]
+    )
 
 
 def project(cam, eo, ground):

@@ -6,10 +6,10 @@ import sys
 
 import numpy as np
 import pytest
+from reference import intersect_lsq
 
 from photolib.cli import main
 from photolib.datasets import data_path
-from reference import intersect_lsq
 
 LECTURE = json.loads(data_path("lecture5.json").read_text())
 
@@ -42,8 +42,9 @@ def _independent(point):
     return intersect_lsq([c, c], eos, xy, [1300, 1200, 150])
 
 
-@pytest.mark.parametrize("method", [["--method", "collinearity"], [], ["--method", "dlt"],
-                                    ["--method", "dlt", "--normalize"]])
+@pytest.mark.parametrize(
+    "method", [["--method", "collinearity"], [], ["--method", "dlt"], ["--method", "dlt", "--normalize"]]
+)
 def test_intersect_lecture_file(method):
     code, out, err = run(["intersect", str(data_path("lecture5.json")), *method])
     assert code == 0 and err == ""
@@ -83,18 +84,21 @@ def _doc(**changes):
     return doc
 
 
-@pytest.mark.parametrize("doc, message", [
-    ("{not json", "not valid JSON"),
-    (_doc(**{"photos/1/omega": "two"}), 'photos["1"].omega: expected a number'),
-    (_doc(**{"photos/1/Z0": KeyError}), "missing required key 'Z0'"),
-    (_doc(**{"cameras": KeyError}), "missing required key 'cameras'"),
-    (_doc(**{"cameras/cam/f": 0}), "focal length must be positive"),
-    (_doc(**{"photos/2/camera": "other"}), "unknown camera id"),
-    (_doc(**{"points/1/3": [1.0, 2.0]}), "unknown photo id"),
-    (_doc(**{"units/angles": "grad"}), "units.angles"),
-    (_doc(**{"points/2/1": [1.0]}), "expected image coordinates [x, y]"),
-    ('{"units": {"angles": "deg"}, "cameras": {"c": {"x0": 0, "y0": 0, "f": NaN}}, "photos": {}}', "finite"),
-])
+@pytest.mark.parametrize(
+    "doc, message",
+    [
+        ("{not json", "not valid JSON"),
+        (_doc(**{"photos/1/omega": "two"}), 'photos["1"].omega: expected a number'),
+        (_doc(**{"photos/1/Z0": KeyError}), "missing required key 'Z0'"),
+        (_doc(**{"cameras": KeyError}), "missing required key 'cameras'"),
+        (_doc(**{"cameras/cam/f": 0}), "focal length must be positive"),
+        (_doc(**{"photos/2/camera": "other"}), "unknown camera id"),
+        (_doc(**{"points/1/3": [1.0, 2.0]}), "unknown photo id"),
+        (_doc(**{"units/angles": "grad"}), "units.angles"),
+        (_doc(**{"points/2/1": [1.0]}), "expected image coordinates [x, y]"),
+        ('{"units": {"angles": "deg"}, "cameras": {"c": {"x0": 0, "y0": 0, "f": NaN}}, "photos": {}}', "finite"),
+    ],
+)
 def test_unusable_files_exit_2_with_a_plain_message(tmp_path, doc, message):
     code, out, err = run(["intersect", write(tmp_path, doc)])
     assert code == 2
@@ -145,15 +149,17 @@ def test_real_process_no_traceback(tmp_path):
     p = subprocess.run([sys.executable, "-m", "photolib", "intersect", bad], capture_output=True, text=True)
     assert p.returncode == 2 and p.stdout == ""
     assert p.stderr.startswith("error: ") and "Traceback" not in p.stderr
-    p = subprocess.run([sys.executable, "-m", "photolib", "intersect", str(data_path("lecture5.json"))],
-                       capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, "-m", "photolib", "intersect", str(data_path("lecture5.json"))], capture_output=True, text=True
+    )
     assert p.returncode == 0 and p.stdout.startswith("point,X,Y,Z,")
 
 
 def test_blunder_named_in_csv(tmp_path):
     """A 4-photo point with one corrupted coordinate: the suspect column names it."""
-    from photolib.io import parse_project
     from photolib.collinearity import collinearity
+    from photolib.io import parse_project
+
     doc = _doc()
     doc["photos"]["3"] = {"camera": "cam", "omega": -1, "phi": 1, "kappa": 3, "X0": 1100, "Y0": 1700, "Z0": 1610}
     doc["photos"]["4"] = {"camera": "cam", "omega": 1, "phi": -2, "kappa": 2, "X0": 1950, "Y0": 1720, "Z0": 1595}
@@ -175,12 +181,25 @@ def test_monoplot_project_observations_both_methods():
     from photolib.collinearity import collinearity
     from photolib.datasets import load_lecture5
     from photolib.dem import read_dem
+
     photo = load_lecture5().photos["1"]
     dem = read_dem(DEM_ASC)
     results = {}
     for method in ("lecture", "robust"):
-        code, out, err = run(["monoplot", str(data_path("lecture5.json")), "--photo", "1", "--dem", DEM_ASC,
-                              "--method", method, "--tol", "1e-5"])
+        code, out, err = run(
+            [
+                "monoplot",
+                str(data_path("lecture5.json")),
+                "--photo",
+                "1",
+                "--dem",
+                DEM_ASC,
+                "--method",
+                method,
+                "--tol",
+                "1e-5",
+            ]
+        )
         assert code == 0 and err == ""
         table = rows(out)
         assert list(table[0]) == ["point", "X", "Y", "Z", "iterations", "converged", "method"]
@@ -198,17 +217,32 @@ def test_monoplot_points_csv_and_failures(tmp_path):
     csv_path = tmp_path / "pts.csv"
     csv_path.write_text("point,x,y\na,10.0,20.0\nfar,2000.0,0.0\n")  # 'far': a ray near the horizon
     for method in ("lecture", "robust"):
-        code, out, err = run(["monoplot", str(data_path("lecture5.json")), "--photo", "2", "--dem", DEM_ASC,
-                              "--points", str(csv_path), "--method", method])
+        code, out, err = run(
+            [
+                "monoplot",
+                str(data_path("lecture5.json")),
+                "--photo",
+                "2",
+                "--dem",
+                DEM_ASC,
+                "--points",
+                str(csv_path),
+                "--method",
+                method,
+            ]
+        )
         assert [r["point"] for r in rows(out)] == ["a"]
         assert code == 1 and err.startswith("point far: ") and "DEM" in err
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--photo", "9", "--dem", DEM_ASC], "no photo '9'"),
-    (["--photo", "1", "--dem", "missing.asc"], "not found"),
-    (["--photo", "1"], "required"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--photo", "9", "--dem", DEM_ASC], "no photo '9'"),
+        (["--photo", "1", "--dem", "missing.asc"], "not found"),
+        (["--photo", "1"], "required"),
+    ],
+)
 def test_monoplot_unusable_input(argv, message, capsys):
     code, out, err = run(["monoplot", str(data_path("lecture5.json")), *argv])
     err += capsys.readouterr().err  # argparse's own messages go to the process's stderr
@@ -219,12 +253,14 @@ def test_monoplot_unusable_input(argv, message, capsys):
 def test_monoplot_bad_points_csv(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("id,x,y\n1,2,3\n")
-    code, _, err = run(["monoplot", str(data_path("lecture5.json")), "--photo", "1", "--dem", DEM_ASC,
-                        "--points", str(bad)])
+    code, _, err = run(
+        ["monoplot", str(data_path("lecture5.json")), "--photo", "1", "--dem", DEM_ASC, "--points", str(bad)]
+    )
     assert code == 2 and "point,x,y" in err
     bad.write_text("point,x,y\n1,abc,3\n")
-    code, _, err = run(["monoplot", str(data_path("lecture5.json")), "--photo", "1", "--dem", DEM_ASC,
-                        "--points", str(bad)])
+    code, _, err = run(
+        ["monoplot", str(data_path("lecture5.json")), "--photo", "1", "--dem", DEM_ASC, "--points", str(bad)]
+    )
     assert code == 2 and "line 2" in err
 
 

@@ -46,8 +46,22 @@ def _project(tmp_path, change, name="p"):
 def test_ortho_writes_the_library_result(shot, tmp_path):
     image, scene = shot
     out = tmp_path / "ortho.tif"
-    code, text, err = run(["ortho", SCENE_FILE, "--photo", "1", "--image", image, "--dem", DEM_ASC, "--out", out,
-                           "--mask", tmp_path / "mask.tif"])
+    code, text, err = run(
+        [
+            "ortho",
+            SCENE_FILE,
+            "--photo",
+            "1",
+            "--image",
+            image,
+            "--dem",
+            DEM_ASC,
+            "--out",
+            out,
+            "--mask",
+            tmp_path / "mask.tif",
+        ]
+    )
     assert code == 0 and err == ""
     assert text.startswith(f"wrote {out} and ortho.tfw: ") and "valid" in text
     ref = orthophoto(scene.photo, scene.sensor, scene.image, scene.dem)
@@ -55,28 +69,75 @@ def test_ortho_writes_the_library_result(shot, tmp_path):
     assert np.array_equal(back.data, ref.image) and back.nodata == 0
     assert back.georef.bounds == pytest.approx(ref.georef.bounds)
     A, _, _, E, C, F = read_world_file(tmp_path / "ortho.tfw")
-    assert (A, -E, C, F) == pytest.approx((ref.gsd, ref.gsd, *ref.georef.xy_of(0, 0)))
+    assert pytest.approx((ref.gsd, ref.gsd, *ref.georef.xy_of(0, 0))) == (A, -E, C, F)
     assert np.array_equal(read_geotiff(tmp_path / "mask.tif").data, ref.codes)
 
 
 def test_rectify_at_a_height_or_the_dem_mean(shot, tmp_path):
     image, scene = shot
-    code, _, err = run(["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--height", 150,
-                        "--gsd", 6, "--resampling", "nearest", "--out", tmp_path / "r.tif"])
+    code, _, err = run(
+        [
+            "rectify",
+            SCENE_FILE,
+            "--photo",
+            "1",
+            "--image",
+            image,
+            "--height",
+            150,
+            "--gsd",
+            6,
+            "--resampling",
+            "nearest",
+            "--out",
+            tmp_path / "r.tif",
+        ]
+    )
     assert code == 0 and err == ""
     ref = rectify_object_space(scene.photo, scene.sensor, scene.image, height=150.0, gsd=6.0, resampling="nearest")
     assert np.array_equal(read_geotiff(tmp_path / "r.tif").data, ref.image)
-    code, text, _ = run(["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--dem", DEM_ASC,
-                         "--out", tmp_path / "m.tif", "--bounds", 900, 700, 1300, 1100])
-    assert code == 0 and "cells of 4.731 m" in text                  # nominal GSD at the DEM's mean height
+    code, text, _ = run(
+        [
+            "rectify",
+            SCENE_FILE,
+            "--photo",
+            "1",
+            "--image",
+            image,
+            "--dem",
+            DEM_ASC,
+            "--out",
+            tmp_path / "m.tif",
+            "--bounds",
+            900,
+            700,
+            1300,
+            1100,
+        ]
+    )
+    assert code == 0 and "cells of 4.731 m" in text  # nominal GSD at the DEM's mean height
     assert read_geotiff(tmp_path / "m.tif").georef.bounds == pytest.approx((900, 700, 1300, 1100), abs=4.8)
 
 
 def test_crs_becomes_the_epsg_key(shot, tmp_path):
     image, _ = shot
     project = _project(tmp_path, lambda d: d.update(crs="EPSG:32639"))
-    code, _, _ = run(["rectify", project, "--photo", "1", "--image", image, "--height", 160, "--gsd", 20,
-                      "--out", tmp_path / "r.tif"])
+    code, _, _ = run(
+        [
+            "rectify",
+            project,
+            "--photo",
+            "1",
+            "--image",
+            image,
+            "--height",
+            160,
+            "--gsd",
+            20,
+            "--out",
+            tmp_path / "r.tif",
+        ]
+    )
     assert code == 0
     with tifffile.TiffFile(tmp_path / "r.tif") as tif:
         keys = tif.pages[0].tags[34735].value
@@ -90,8 +151,9 @@ def _unusable(tmp_path, shot):
     corrupt = tmp_path / "corrupt.tif"
     corrupt.write_bytes(b"II*\x00 not really a tiff")
     small = tmp_path / "small.asc"
-    write_esri_ascii(DEM(read_dem(DEM_ASC).heights[100:150, 100:150], x_origin=400.0, y_origin=1500.0,
-                         cell_size=10.0), small)
+    write_esri_ascii(
+        DEM(read_dem(DEM_ASC).heights[100:150, 100:150], x_origin=400.0, y_origin=1500.0, cell_size=10.0), small
+    )
     high = tmp_path / "high.asc"
     write_esri_ascii(DEM(np.full((50, 50), 1700.0), x_origin=800.0, y_origin=1200.0, cell_size=10.0), high)
     no_sensor = _project(tmp_path, lambda d: d["cameras"]["small"].pop("sensor"), "no_sensor")
@@ -110,8 +172,10 @@ def _unusable(tmp_path, shot):
         (with_(ortho, dem=small), "the DEM does not cover the photo's footprint"),
         (with_(ortho, dem=high), "at or above the camera"),
         (["ortho", horizon, *ortho[2:]], "sees the horizon"),
-        (["rectify", horizon, "--photo", "1", "--image", image, "--height", 160, "--out", tmp_path / "r.tif"],
-         "horizon"),
+        (
+            ["rectify", horizon, "--photo", "1", "--image", image, "--height", 160, "--out", tmp_path / "r.tif"],
+            "horizon",
+        ),
         (["ortho", no_sensor, *ortho[2:]], "camera 'small' of photo '1' has no \"sensor\" entry"),
         (["ortho", bad_sensor, *ortho[2:]], "sensor: pixel_size must be a positive number"),
         (with_(ortho, image=corrupt), "is not a readable TIFF file"),
@@ -119,10 +183,14 @@ def _unusable(tmp_path, shot):
         (with_(ortho, photo="9"), "no photo '9'"),
         (with_(ortho, out=tmp_path / "nowhere" / "o.tif"), "the folder"),
         (with_(ortho, out=tmp_path / "o.png"), "ending in .tif"),
-        (["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--out", tmp_path / "r.tif"],
-         "give --height Z (m) or --dem DEM"),
-        (["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--height", 2000, "--out", tmp_path / "r.tif"],
-         "not below the camera"),
+        (
+            ["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--out", tmp_path / "r.tif"],
+            "give --height Z (m) or --dem DEM",
+        ),
+        (
+            ["rectify", SCENE_FILE, "--photo", "1", "--image", image, "--height", 2000, "--out", tmp_path / "r.tif"],
+            "not below the camera",
+        ),
     ]
 
 
@@ -138,8 +206,22 @@ def test_argparse_checks(shot, capsys):
     image, _ = shot
     code = main(["ortho", str(SCENE_FILE), "--photo", "1", "--image", str(image), "--out", "o.tif"])
     assert code == 2 and "--dem" in capsys.readouterr().err
-    code = main(["ortho", str(SCENE_FILE), "--photo", "1", "--image", str(image), "--dem", DEM_ASC, "--gsd", "-1",
-                 "--out", "o.tif"])
+    code = main(
+        [
+            "ortho",
+            str(SCENE_FILE),
+            "--photo",
+            "1",
+            "--image",
+            str(image),
+            "--dem",
+            DEM_ASC,
+            "--gsd",
+            "-1",
+            "--out",
+            "o.tif",
+        ]
+    )
     assert code == 2 and "positive" in capsys.readouterr().err
     assert main(["ortho", "--help"]) == 0
     text = capsys.readouterr().out
@@ -149,8 +231,25 @@ def test_argparse_checks(shot, capsys):
 
 def test_real_process(shot, tmp_path):
     image, _ = shot
-    p = subprocess.run([sys.executable, "-m", "photolib", "ortho", str(SCENE_FILE), "--photo", "1-4k", "--image",
-                        str(image), "--dem", DEM_ASC, "--out", str(tmp_path / "o.tif")], capture_output=True, text=True)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "photolib",
+            "ortho",
+            str(SCENE_FILE),
+            "--photo",
+            "1-4k",
+            "--image",
+            str(image),
+            "--dem",
+            DEM_ASC,
+            "--out",
+            str(tmp_path / "o.tif"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 2 and p.stdout == "" and "Traceback" not in p.stderr
     assert "camera 'frame' has a 4000 x 4000 px sensor" in p.stderr
     assert load_project(SCENE_FILE).sensor("1-4k").shape == (4000, 4000)

@@ -8,13 +8,13 @@ import sys
 
 import numpy as np
 import pytest
+from printed import mismatches
 
 from photolib.cli import main
 from photolib.collinearity import collinearity, inverse_collinearity
 from photolib.control import space_resection
 from photolib.datasets import data_path
 from photolib.orientation import Camera, Photo
-from printed import mismatches
 
 CAM = {"x0": 0.008, "y0": -0.012, "f": 152.14}
 TRUTH = Photo(Camera(**CAM), 1.5, -2.0, 100.0, 1000.0, 2000.0, 1600.0, unit="deg")
@@ -46,12 +46,17 @@ def gcp_data(relief=150.0, n=(4, 3), seed=0, blunder=None):
 
 
 def project_doc(ids, xy, ground, unit="deg"):
-    doc = {"title": "resect test", "units": {"image": "mm", "ground": "m", "angles": unit},
-           "cameras": {"cam": dict(CAM)},
-           "photos": {"P1": {"camera": "cam"},  # exterior orientation unknown: that is what resect computes
-                      "P2": {"camera": "cam", "omega": 0, "phi": 0, "kappa": 0, "X0": 0, "Y0": 0, "Z0": 1000}},
-           "points": {i: {"P1": list(map(float, p))} for i, p in zip(ids, xy)},
-           "control": {i: list(map(float, g)) for i, g in zip(ids, ground)}}
+    doc = {
+        "title": "resect test",
+        "units": {"image": "mm", "ground": "m", "angles": unit},
+        "cameras": {"cam": dict(CAM)},
+        "photos": {
+            "P1": {"camera": "cam"},  # exterior orientation unknown: that is what resect computes
+            "P2": {"camera": "cam", "omega": 0, "phi": 0, "kappa": 0, "X0": 0, "Y0": 0, "Z0": 1000},
+        },
+        "points": {i: {"P1": list(map(float, p))} for i, p in zip(ids, xy)},
+        "control": {i: list(map(float, g)) for i, g in zip(ids, ground)},
+    }
     doc["points"]["tie"] = {"P2": [1.0, 2.0]}  # another photo's point, not a GCP of P1
     return doc
 
@@ -64,7 +69,9 @@ def write(tmp_path, doc, name="p.json"):
 
 def write_csv(tmp_path, ids, xy, ground, name="gcp.csv"):
     p = tmp_path / name
-    lines = ["point,x,y,X,Y,Z"] + [",".join([i, *(repr(float(v)) for v in (*a, *g))]) for i, a, g in zip(ids, xy, ground)]
+    lines = ["point,x,y,X,Y,Z"] + [
+        ",".join([i, *(repr(float(v)) for v in (*a, *g))]) for i, a, g in zip(ids, xy, ground)
+    ]
     p.write_text("\n".join(lines) + "\n")
     return str(p)
 
@@ -98,8 +105,9 @@ def test_csv_gcps_give_the_same_answer(tmp_path):
     a = run(["resect", write(tmp_path, project_doc(ids, xy, ground)), "--photo", "P1"])
     doc = project_doc(ids, xy, ground)
     doc["control"], doc["points"] = {}, {}
-    b = run(["resect", write(tmp_path, doc, "bare.json"), "--photo", "P1", "--gcps",
-             write_csv(tmp_path, ids, xy, ground)])
+    b = run(
+        ["resect", write(tmp_path, doc, "bare.json"), "--photo", "P1", "--gcps", write_csv(tmp_path, ids, xy, ground)]
+    )
     assert a == b and a[0] == 0
 
 
@@ -109,20 +117,32 @@ def test_angles_in_the_files_unit(tmp_path):
     code, out, _ = run(["resect", write(tmp_path, project_doc(ids, xy, ground, unit="rad"), "r.json"), "--photo", "P1"])
     rad = tables(out)[0]
     assert code == 0 and [p["unit"] for p in rad[:3]] == ["rad"] * 3
-    assert np.allclose([float(p["value"]) for p in rad[:3]], np.radians([float(p["value"]) for p in deg[:3]]),
-                       atol=1e-8)
+    assert np.allclose(
+        [float(p["value"]) for p in rad[:3]], np.radians([float(p["value"]) for p in deg[:3]]), atol=1e-8
+    )
     assert [p["value"] for p in rad[3:]] == [p["value"] for p in deg[3:]]
 
 
 def test_dlt_method_prints_interior_orientation_too(tmp_path):
     ids, xy, ground = gcp_data(relief=500.0, n=(4, 4), seed=3)
-    code, out, err = run(["resect", write(tmp_path, project_doc(ids, xy, ground)), "--photo", "P1",
-                          "--method", "dlt"])
+    code, out, err = run(["resect", write(tmp_path, project_doc(ids, xy, ground)), "--photo", "P1", "--method", "dlt"])
     assert code == 0 and err == ""
     params, keys, rows = tables(out)
     p = {x["parameter"]: x for x in params}
-    assert list(p) == ["omega", "phi", "kappa", "X0", "Y0", "Z0", "x0", "y0", "f", "affinity", "skew",
-                       "non_orthogonality"]
+    assert list(p) == [
+        "omega",
+        "phi",
+        "kappa",
+        "X0",
+        "Y0",
+        "Z0",
+        "x0",
+        "y0",
+        "f",
+        "affinity",
+        "skew",
+        "non_orthogonality",
+    ]
     assert all(x["sigma"] == "" for x in params)
     assert abs(float(p["f"]["value"]) - CAM["f"]) < 1.0 and abs(float(p["kappa"]["value"]) - 100) < 0.1
     keys = {k["key"]: k["value"] for k in keys}
@@ -152,21 +172,29 @@ def test_gross_error_rejected_by_ransac(tmp_path):
     keys = {k["key"]: k["value"] for k in tables(out)[1]}
     assert code == 1 and keys["rejected"] == "g3"
     assert err.startswith("point g3: rejected by RANSAC (image residual 0.6")
-    code, out, err = run(["resect", write(tmp_path, project_doc(*gcp_data(seed=4)), "c.json"), "--photo", "P1",
-                          "--robust"])
+    code, out, err = run(
+        ["resect", write(tmp_path, project_doc(*gcp_data(seed=4)), "c.json"), "--photo", "P1", "--robust"]
+    )
     assert code == 0 and err == "" and {k["key"]: k["value"] for k in tables(out)[1]}["rejected"] == ""
 
 
 # Mikhail, Bethel & McGlone (2001) sample data; solution stated by github.com/jeffwalton/photogrammetry-resection
 # (see data/README.md, section resection_example), at the digits the output prints.
-EXAMPLE = {"omega": "-0.00650748", "phi": "-0.00852180", "kappa": "-1.57532212", "X0": "914260.4219",
-           "Y0": "575441.8356", "Z0": "839.1304"}
+EXAMPLE = {
+    "omega": "-0.00650748",
+    "phi": "-0.00852180",
+    "kappa": "-1.57532212",
+    "X0": "914260.4219",
+    "Y0": "575441.8356",
+    "Z0": "839.1304",
+}
 
 
 @pytest.mark.parametrize("extra", [[], ["--initial", "file"], ["--initial", "similarity"]])
 def test_published_example(extra):
-    code, out, err = run(["resect", str(data_path("resection_example.json")), "--photo", "1", "--sigma0", "0.015",
-                          *extra])
+    code, out, err = run(
+        ["resect", str(data_path("resection_example.json")), "--photo", "1", "--sigma0", "0.015", *extra]
+    )
     assert code == 0 and err == ""
     params, keys, rows = tables(out)
     assert {p["parameter"]: p["value"] for p in params} == EXAMPLE
@@ -181,8 +209,16 @@ def test_published_example(extra):
 def test_help_documents_the_tables_and_exit_codes(capsys):
     assert main(["resect", "--help"]) == 0
     text = capsys.readouterr().out
-    for word in ("parameter,value,sigma,unit", "key,value", "point,vx,vy,w_x,w_y,r_x,r_y,status", "point,x,y,X,Y,Z",
-                 "Exit status", "--robust", "--method", "blunder"):
+    for word in (
+        "parameter,value,sigma,unit",
+        "key,value",
+        "point,vx,vy,w_x,w_y,r_x,r_y,status",
+        "point,x,y,X,Y,Z",
+        "Exit status",
+        "--robust",
+        "--method",
+        "blunder",
+    ):
         assert word in text
 
 
@@ -202,19 +238,22 @@ def _csv(tmp_path, text):
     return ["--gcps", str(p)]
 
 
-@pytest.mark.parametrize("make, extra, message", [
-    (lambda t: _few(t, 12), ["--photo", "P9"], "no photo 'P9'"),
-    (lambda t: _few(t, 2), ["--photo", "P1"], "needs at least 3 GCPs, got 2"),
-    (lambda t: _few(t, 3), ["--photo", "P1", "--robust"], "needs at least 4 GCPs, got 3"),
-    (lambda t: _few(t, 5), ["--photo", "P1", "--method", "dlt"], "needs at least 6 GCPs, got 5"),
-    (_flat, ["--photo", "P1", "--method", "dlt"], "coplanar"),
-    (lambda t: _few(t, 12), ["--photo", "P1", "--max-iter", "1"], "did not converge within 1 iterations"),
-    (lambda t: _few(t, 12), ["--photo", "P2"], "no control points observed on photo 'P2'"),
-    (lambda t: _few(t, 12), ["--photo", "P1", "--initial", "file"], "has no exterior orientation"),
-    (lambda t: _few(t, 12), ["--photo", "P1", "--sigma0", "0"], "--sigma0 must be positive"),
-    (lambda t: write(t, "{not json"), ["--photo", "P1"], "not valid JSON"),
-    (lambda t: str(t / "missing.json"), ["--photo", "P1"], "no such file"),
-])
+@pytest.mark.parametrize(
+    "make, extra, message",
+    [
+        (lambda t: _few(t, 12), ["--photo", "P9"], "no photo 'P9'"),
+        (lambda t: _few(t, 2), ["--photo", "P1"], "needs at least 3 GCPs, got 2"),
+        (lambda t: _few(t, 3), ["--photo", "P1", "--robust"], "needs at least 4 GCPs, got 3"),
+        (lambda t: _few(t, 5), ["--photo", "P1", "--method", "dlt"], "needs at least 6 GCPs, got 5"),
+        (_flat, ["--photo", "P1", "--method", "dlt"], "coplanar"),
+        (lambda t: _few(t, 12), ["--photo", "P1", "--max-iter", "1"], "did not converge within 1 iterations"),
+        (lambda t: _few(t, 12), ["--photo", "P2"], "no control points observed on photo 'P2'"),
+        (lambda t: _few(t, 12), ["--photo", "P1", "--initial", "file"], "has no exterior orientation"),
+        (lambda t: _few(t, 12), ["--photo", "P1", "--sigma0", "0"], "--sigma0 must be positive"),
+        (lambda t: write(t, "{not json"), ["--photo", "P1"], "not valid JSON"),
+        (lambda t: str(t / "missing.json"), ["--photo", "P1"], "no such file"),
+    ],
+)
 def test_unusable_input_exit_2(tmp_path, make, extra, message):
     code, out, err = run(["resect", make(tmp_path), *extra])
     assert code == 2 and out == ""
@@ -222,13 +261,16 @@ def test_unusable_input_exit_2(tmp_path, make, extra, message):
     assert "Traceback" not in err and err.startswith("error: ") and len(err.strip().splitlines()) <= 2
 
 
-@pytest.mark.parametrize("text, message", [
-    ("id,x,y,X,Y,Z\n1,0,0,0,0,0\n", "header with the columns point,x,y,X,Y,Z"),
-    ("point,x,y,X,Y,Z\na,1,2,3,4,5\nb,1,two,3,4,5\n", "line 3: x, y, X, Y, Z must be numbers"),
-    ("point,x,y,X,Y,Z\na,1,2,3,4,5\na,1,2,3,4,6\n", "line 3: point 'a' occurs twice"),
-    ("point,x,y,X,Y,Z\na,1,2,3,4,nan\n", "finite"),
-    ("point,x,y,X,Y,Z\n", "no GCPs"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("id,x,y,X,Y,Z\n1,0,0,0,0,0\n", "header with the columns point,x,y,X,Y,Z"),
+        ("point,x,y,X,Y,Z\na,1,2,3,4,5\nb,1,two,3,4,5\n", "line 3: x, y, X, Y, Z must be numbers"),
+        ("point,x,y,X,Y,Z\na,1,2,3,4,5\na,1,2,3,4,6\n", "line 3: point 'a' occurs twice"),
+        ("point,x,y,X,Y,Z\na,1,2,3,4,nan\n", "finite"),
+        ("point,x,y,X,Y,Z\n", "no GCPs"),
+    ],
+)
 def test_malformed_csv_exit_2(tmp_path, text, message):
     code, out, err = run(["resect", _few(tmp_path, 12), "--photo", "P1", *_csv(tmp_path, text)])
     assert code == 2 and out == "" and message in err and "Traceback" not in err
@@ -236,8 +278,11 @@ def test_malformed_csv_exit_2(tmp_path, text, message):
 
 def test_real_process(tmp_path):
     f = _few(tmp_path, 12)
-    p = subprocess.run([sys.executable, "-m", "photolib", "resect", f, "--photo", "P1", "--gcps",
-                        str(tmp_path / "nope.csv")], capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, "-m", "photolib", "resect", f, "--photo", "P1", "--gcps", str(tmp_path / "nope.csv")],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 2 and p.stdout == "" and p.stderr.startswith("error: ") and "Traceback" not in p.stderr
     p = subprocess.run([sys.executable, "-m", "photolib", "resect", f, "--photo", "P1"], capture_output=True, text=True)
     assert p.returncode == 0 and p.stdout.startswith("parameter,value,sigma,unit\nomega,")

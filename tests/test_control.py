@@ -11,28 +11,48 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from printed import mismatches
+from reference import project
 from scipy.optimize import least_squares
 
 from photolib.collinearity import collinearity, inverse_collinearity
-from photolib.control import (compare_orientation, data_snooping, decompose_dlt, dlt_initial_values,
-                              dlt_resection, projective_transformation, ransac_resection,
-                              relief_displacement_error, similarity_initial_values, space_resection)
+from photolib.control import (
+    compare_orientation,
+    data_snooping,
+    decompose_dlt,
+    dlt_initial_values,
+    dlt_resection,
+    projective_transformation,
+    ransac_resection,
+    relief_displacement_error,
+    similarity_initial_values,
+    space_resection,
+)
 from photolib.datasets import data_path
 from photolib.dlt import DltParameters, dlt_from_orientation, dlt_projection
-from photolib.errors import (BehindCameraError, ConvergenceError, CriticalConfigurationError, GeometryError,
-                             InputError, InsufficientControlError)
+from photolib.errors import (
+    BehindCameraError,
+    ConvergenceError,
+    CriticalConfigurationError,
+    GeometryError,
+    InputError,
+    InsufficientControlError,
+)
 from photolib.io import load_project
 from photolib.orientation import Camera, Photo
 from photolib.rotation import rotation_matrix
-from printed import mismatches
-from reference import project
 
 CAM = Camera(0.008, -0.012, 152.14, name="cam")
 SIGMA = 0.005  # mm, as the library's a-priori sigma0
 
 # (omega, phi, kappa) in degrees: near-vertical, kappa ~ 100 and ~ 180 deg, kappa -90, an oblique photo
-ATTITUDES = {"vertical": (2.0, -3.0, 30.0), "kappa100": (1.5, -2.0, 100.0), "kappa180": (-1.0, 2.0, 179.5),
-             "kappa-90": (0.5, 1.0, -90.0), "oblique": (12.0, 25.0, 40.0)}
+ATTITUDES = {
+    "vertical": (2.0, -3.0, 30.0),
+    "kappa100": (1.5, -2.0, 100.0),
+    "kappa180": (-1.0, 2.0, 179.5),
+    "kappa-90": (0.5, 1.0, -90.0),
+    "oblique": (12.0, 25.0, 40.0),
+}
 
 
 def synthetic(angles, *, centre=(1000.0, 2000.0, 1600.0), n=(4, 3), relief=150.0, sigma=SIGMA, seed=0):
@@ -65,9 +85,19 @@ def within_3_sigma(r, truth):
 
 # --------------------------------------------------------------------------- space resection
 
-@pytest.mark.parametrize("case, initial", [("vertical", "similarity"), ("vertical", "auto"),
-                                           ("kappa100", "similarity"), ("kappa180", "similarity"),
-                                           ("kappa-90", "similarity"), ("oblique", "auto"), ("oblique", "dlt")])
+
+@pytest.mark.parametrize(
+    "case, initial",
+    [
+        ("vertical", "similarity"),
+        ("vertical", "auto"),
+        ("kappa100", "similarity"),
+        ("kappa180", "similarity"),
+        ("kappa-90", "similarity"),
+        ("oblique", "auto"),
+        ("oblique", "dlt"),
+    ],
+)
 def test_resection_recovers_the_truth_within_3_sigma(case, initial):
     truth, xy, ground = synthetic(ATTITUDES[case], seed=11)
     r = space_resection(CAM, xy, ground, initial=initial)
@@ -79,8 +109,9 @@ def test_resection_recovers_the_truth_within_3_sigma(case, initial):
     if initial != "auto":
         assert r.initial_method == initial
     # degrees and radians agree, the photo carries the estimate
-    assert np.allclose(np.radians(r.angles_deg), r.angles_rad) and np.allclose(np.radians(r.sigma_angles_deg),
-                                                                               r.sigma_angles_rad)
+    assert np.allclose(np.radians(r.angles_deg), r.angles_rad) and np.allclose(
+        np.radians(r.sigma_angles_deg), r.sigma_angles_rad
+    )
     assert np.allclose(collinearity(r.photo, ground) - xy, r.residuals)
 
 
@@ -89,18 +120,17 @@ def test_predicted_sigma_matches_the_scatter_of_repeated_resections():
     rng = np.random.default_rng(5)
     est, s0, sig = [], [], []
     for _ in range(150):
-        r = space_resection(CAM, xy0 + rng.normal(0, SIGMA, xy0.shape), ground, initial="similarity",
-                            history=False)
+        r = space_resection(CAM, xy0 + rng.normal(0, SIGMA, xy0.shape), ground, initial="similarity", history=False)
         est.append(errors(r, truth))
         s0.append(r.sigma0)
         sig.append(r.sigma)
-        assert np.allclose(r.covariance, r.sigma0 ** 2 * r.cofactor) and np.allclose(r.sigma ** 2, np.diag(r.covariance))
+        assert np.allclose(r.covariance, r.sigma0**2 * r.cofactor) and np.allclose(r.sigma**2, np.diag(r.covariance))
     predicted = SIGMA * np.sqrt(np.diag(r.cofactor))
     ratio = np.std(est, axis=0) / predicted
     assert np.all((ratio > 0.8) & (ratio < 1.2)), ratio
     ratio = np.std(est, axis=0) / np.mean(sig, axis=0)  # the sigma the resection reports
     assert np.all((ratio > 0.8) & (ratio < 1.25)), ratio
-    assert abs(np.mean(np.square(s0)) / SIGMA ** 2 - 1) < 0.1
+    assert abs(np.mean(np.square(s0)) / SIGMA**2 - 1) < 0.1
     assert np.all(np.abs(np.mean(est, axis=0)) < 4 * predicted / np.sqrt(150))  # unbiased
 
 
@@ -108,8 +138,14 @@ def test_resection_equals_scipy_least_squares_on_the_closed_form_model():
     truth, xy, ground = synthetic(ATTITUDES["oblique"], seed=3)
     r = space_resection(CAM, xy, ground)
     cam = (CAM.x0, CAM.y0, CAM.f)
-    sol = least_squares(lambda p: (project(cam, p, ground) - xy).ravel(), truth_vector(truth), xtol=1e-15,
-                        ftol=1e-15, gtol=1e-15, x_scale=[1e-5] * 3 + [0.1] * 3)
+    sol = least_squares(
+        lambda p: (project(cam, p, ground) - xy).ravel(),
+        truth_vector(truth),
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        x_scale=[1e-5] * 3 + [0.1] * 3,
+    )
     assert np.allclose(r.parameters[:3], sol.x[:3], atol=1e-10)
     assert np.allclose(r.parameters[3:], sol.x[3:], atol=1e-6)
     J = sol.jac
@@ -126,8 +162,10 @@ def test_any_kappa_converges_from_the_similarity_start(kappa, omega, phi, relief
 
 def test_the_lectures_photo_1_from_control_points(lecture):
     photo = lecture.photos["1"]
-    ground = np.array([[1260, 1410, 210], [700, 600, 150], [1500, 500, 180], [1550, 1300, 120],
-                       [800, 1350, 250], [1100, 900, 300]], float)
+    ground = np.array(
+        [[1260, 1410, 210], [700, 600, 150], [1500, 500, 180], [1550, 1300, 120], [800, 1350, 250], [1100, 900, 300]],
+        float,
+    )
     r = space_resection(photo.camera, collinearity(photo, ground), ground)
     assert np.allclose(r.angles_deg, [2, 3, 6.1], atol=1e-8) and np.allclose(r.centre, [1114, 862, 1600], atol=1e-6)
     assert r.max_residual < 1e-9
@@ -199,14 +237,20 @@ def test_divergence_guards():
     assert r.initial_method == "given"
 
 
-@pytest.mark.parametrize("change, error, message", [
-    (lambda xy, g: (xy[:2], g[:2]), InsufficientControlError, "at least 3"),
-    (lambda xy, g: (xy[:3], np.array([[0, 0, 100], [100, 100, 100], [200, 200, 100.0]])), CriticalConfigurationError,
-     "collinear"),
-    (lambda xy, g: (np.where(np.arange(len(xy))[:, None] == 2, np.nan, xy), g), InputError, "NaN"),
-    (lambda xy, g: (xy, g[:-1]), InputError, "same order"),
-    (lambda xy, g: (xy[:, :1], g), InputError, "shape"),
-])
+@pytest.mark.parametrize(
+    "change, error, message",
+    [
+        (lambda xy, g: (xy[:2], g[:2]), InsufficientControlError, "at least 3"),
+        (
+            lambda xy, g: (xy[:3], np.array([[0, 0, 100], [100, 100, 100], [200, 200, 100.0]])),
+            CriticalConfigurationError,
+            "collinear",
+        ),
+        (lambda xy, g: (np.where(np.arange(len(xy))[:, None] == 2, np.nan, xy), g), InputError, "NaN"),
+        (lambda xy, g: (xy, g[:-1]), InputError, "same order"),
+        (lambda xy, g: (xy[:, :1], g), InputError, "shape"),
+    ],
+)
 def test_resection_input_errors(change, error, message):
     truth, xy, ground = synthetic(ATTITUDES["vertical"])
     with pytest.raises(error, match=message):
@@ -226,6 +270,7 @@ def test_resection_argument_errors():
 
 
 # --------------------------------------------------------------------------- 2D projective transformation
+
 
 def test_projective_transformation_is_exact_on_a_plane_even_a_tilted_one():
     truth, _, _ = synthetic(ATTITUDES["oblique"])
@@ -277,6 +322,7 @@ def test_projective_transformation_degenerate_configurations():
 
 # --------------------------------------------------------------------------- DLT
 
+
 @pytest.mark.parametrize("angles", list(ATTITUDES.values()) + [(90.0, 10.0, -20.0), (-3.0, 80.0, 150.0)])
 def test_dlt_round_trip_orientation_to_parameters_and_back(angles):
     photo = Photo(CAM, *angles, 1000.0, 2000.0, 1600.0, unit="deg")
@@ -309,7 +355,9 @@ def test_dlt_resection_reproduces_the_parameters_and_the_orientation():
     assert np.allclose(r.params.L, dlt_from_orientation(truth).L, rtol=1e-7, atol=1e-14)
     assert r.A.shape == (2 * len(xy), 12) and r.singular_values[-1] < 1e-9 * r.singular_values[0]
     d = r.decompose()
-    assert np.allclose(d.angles_deg, ATTITUDES["kappa100"], atol=1e-7) and np.allclose(d.centre, truth.centre, atol=1e-5)
+    assert np.allclose(d.angles_deg, ATTITUDES["kappa100"], atol=1e-7) and np.allclose(
+        d.centre, truth.centre, atol=1e-5
+    )
     # with noise: the 11 parameters fit to about sigma; the orientation is close to the truth
     truth, xy, ground = synthetic(ATTITUDES["oblique"], relief=400.0, n=(5, 4), seed=9)
     r = dlt_resection(xy, ground)
@@ -355,6 +403,7 @@ def test_dlt_of_a_mirrored_image_is_reported():
 
 
 # --------------------------------------------------------------------------- blunders
+
 
 def _with_blunder(case="kappa100", point=5, delta=(0.0, 0.06), seed=12):
     truth, xy, ground = synthetic(ATTITUDES[case], seed=seed)
@@ -411,6 +460,7 @@ def test_ransac_without_consensus():
 
 # --------------------------------------------------------------------------- comparison
 
+
 def test_compare_orientation():
     truth, xy, ground = synthetic(ATTITUDES["kappa180"], seed=15)
     other = Photo(CAM, -1.01, 2.0, -179.98, 1000.3, 2000.0, 1599.6, unit="deg")
@@ -436,8 +486,14 @@ def test_compare_orientation():
 # scipy.optimize.leastsq with the analytical Jacobian): -0.006507481065393404, -0.008521803480548321,
 # -1.5753221236972152, 914260.4218628866, 575441.8355519054, 839.1304372813759 and the sum of squared
 # residuals 0.0007511048789732501 mm^2 -- here to 12 decimals in the angles and a micrometre in the centre.
-MBM_EXPECTED = ["-0.006507481065", "-0.008521803481", "-1.575322123697", "914260.421863", "575441.835552",
-                "839.130437281"]
+MBM_EXPECTED = [
+    "-0.006507481065",
+    "-0.008521803481",
+    "-1.575322123697",
+    "914260.421863",
+    "575441.835552",
+    "839.130437281",
+]
 MBM_SSR = "0.00075110487897"
 
 
@@ -448,11 +504,12 @@ def test_published_resection_example_to_its_printed_digits():
     ground = np.array([project_.control[i] for i in ids])
     r = space_resection(project_.photos["1"].camera, xy, ground, ids=ids)
     assert mismatches(r.parameters, MBM_EXPECTED) == []
-    assert mismatches([np.sum(r.residuals ** 2)], [MBM_SSR]) == []
+    assert mismatches([np.sum(r.residuals**2)], [MBM_SSR]) == []
     # the file states the same solution; the file's approximate orientation as a start gives it too
     expected = json.loads(data_path("resection_example.json").read_text())["expected"]
-    assert np.allclose(r.parameters, [expected[k] for k in ("omega", "phi", "kappa", "X0", "Y0", "Z0")],
-                       rtol=0, atol=1e-7)
+    assert np.allclose(
+        r.parameters, [expected[k] for k in ("omega", "phi", "kappa", "X0", "Y0", "Z0")], rtol=0, atol=1e-7
+    )
     g = space_resection(project_.photos["1"].camera, xy, ground, initial=project_.photos["1"])
     assert np.allclose(g.parameters, r.parameters, atol=1e-8)
     assert r.redundancy == 4 and np.isclose(r.sigma0, np.sqrt(float(MBM_SSR) / 4), rtol=1e-6)

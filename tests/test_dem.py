@@ -9,8 +9,15 @@ import pytest
 import tifffile
 
 import photolib.dem as dem_module
-from photolib.dem import (DEM, DemFileNotFoundError, read_dem, read_esri_ascii, read_geotiff_dem,
-                          write_esri_ascii, write_geotiff_dem)
+from photolib.dem import (
+    DEM,
+    DemFileNotFoundError,
+    read_dem,
+    read_esri_ascii,
+    read_geotiff_dem,
+    write_esri_ascii,
+    write_geotiff_dem,
+)
 from photolib.errors import DemError, InputError, OutsideDemError, RasterFormatError
 
 REPO = Path(__file__).resolve().parent.parent
@@ -95,17 +102,20 @@ def test_heights_are_a_read_only_copy_with_nan_for_nodata():
     assert masked.nodata_count == 2
 
 
-@pytest.mark.parametrize("kwargs, error, text", [
-    (dict(heights=np.zeros(5)), DemError, "2-D grid"),
-    (dict(heights=np.zeros((1, 5))), DemError, "at least 2 x 2"),
-    (dict(heights=np.full((2, 2), -9999.0)), DemError, "no valid cell"),
-    (dict(heights=np.array([[1.0, np.inf], [1.0, 1.0]])), DemError, "infinite"),
-    (dict(cell_size=0.0), InputError, "cell_size must be > 0"),
-    (dict(cell_size=-5.0), InputError, "cell_size must be > 0"),
-    (dict(x_origin=np.nan), InputError, "x_origin must be finite"),
-    (dict(y_origin="north"), InputError, "y_origin must be a number"),
-    (dict(epsg=3.5), InputError, "EPSG"),
-])
+@pytest.mark.parametrize(
+    "kwargs, error, text",
+    [
+        (dict(heights=np.zeros(5)), DemError, "2-D grid"),
+        (dict(heights=np.zeros((1, 5))), DemError, "at least 2 x 2"),
+        (dict(heights=np.full((2, 2), -9999.0)), DemError, "no valid cell"),
+        (dict(heights=np.array([[1.0, np.inf], [1.0, 1.0]])), DemError, "infinite"),
+        (dict(cell_size=0.0), InputError, "cell_size must be > 0"),
+        (dict(cell_size=-5.0), InputError, "cell_size must be > 0"),
+        (dict(x_origin=np.nan), InputError, "x_origin must be finite"),
+        (dict(y_origin="north"), InputError, "y_origin must be a number"),
+        (dict(epsg=3.5), InputError, "EPSG"),
+    ],
+)
 def test_bad_dem_construction(kwargs, error, text):
     args = dict(heights=np.zeros((2, 2)), x_origin=0.0, y_origin=0.0, cell_size=1.0) | kwargs
     with pytest.raises(error, match=text):
@@ -167,7 +177,7 @@ def test_gradient_and_slope_of_a_plane_are_exact(plane_dem):
     Y = np.r_[Y, outer_points(plane_dem)[1]]
     gx, gy = plane_dem.gradient(X, Y)
     np.testing.assert_allclose(gx, A, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(gy, B, rtol=0, atol=1e-12)   # sign: Y points north, rows run south
+    np.testing.assert_allclose(gy, B, rtol=0, atol=1e-12)  # sign: Y points north, rows run south
     np.testing.assert_allclose(plane_dem.slope(X, Y), np.arctan(np.hypot(A, B)), rtol=0, atol=1e-12)
 
 
@@ -262,13 +272,16 @@ def test_masked_input_coordinates_stay_masked(plane_dem):
         plane_dem.height(X, 1950.0)
 
 
-@pytest.mark.parametrize("call, text", [
-    (lambda d: d.height(1020.0, 1950.0, method="cubic"), "method must be one of"),
-    (lambda d: d.height(1020.0, 1950.0, outside="clip"), "outside must be one of"),
-    (lambda d: d.height([1020.0, np.nan], 1950.0), "must be finite"),
-    (lambda d: d.height(np.zeros(3), np.zeros(4)), "do not broadcast"),
-    (lambda d: d.height("a", 1950.0), "numbers"),
-])
+@pytest.mark.parametrize(
+    "call, text",
+    [
+        (lambda d: d.height(1020.0, 1950.0, method="cubic"), "method must be one of"),
+        (lambda d: d.height(1020.0, 1950.0, outside="clip"), "outside must be one of"),
+        (lambda d: d.height([1020.0, np.nan], 1950.0), "must be finite"),
+        (lambda d: d.height(np.zeros(3), np.zeros(4)), "do not broadcast"),
+        (lambda d: d.height("a", 1950.0), "numbers"),
+    ],
+)
 def test_bad_lookup_arguments(plane_dem, call, text):
     with pytest.raises(InputError, match=text):
         call(plane_dem)
@@ -301,10 +314,12 @@ def test_esri_ascii_round_trip(tmp_path, holed_dem, header):
 def test_corner_and_centre_headers_give_the_same_georeference(tmp_path):
     rows = "1 2 3\n4 5 6\n"
     (tmp_path / "corner.asc").write_text(
-        "ncols 3\nnrows 2\nxllcorner 995\nyllcorner 1985\ncellsize 10\nNODATA_value -1\n" + rows)
+        "ncols 3\nnrows 2\nxllcorner 995\nyllcorner 1985\ncellsize 10\nNODATA_value -1\n" + rows
+    )
     # Keys in another order, in other letter cases, with blank lines.
     (tmp_path / "centre.asc").write_text(
-        "CELLSIZE 10\n\nnodata_VALUE -1\nYllCenter 1990\nNROWS 2\nxllcenter 1000\nNcols 3\n" + rows)
+        "CELLSIZE 10\n\nnodata_VALUE -1\nYllCenter 1990\nNROWS 2\nxllcenter 1000\nNcols 3\n" + rows
+    )
     corner, centre = read_esri_ascii(tmp_path / "corner.asc"), read_esri_ascii(tmp_path / "centre.asc")
     for dem in (corner, centre):
         assert (dem.x_origin, dem.y_origin, dem.cell_size, dem.nodata) == (1000.0, 2000.0, 10.0, -1.0)
@@ -328,29 +343,32 @@ def asc_text(drop=(), data=GOOD_DATA, **changes):
     return "".join(f"{key} {value}\n" for key, value in header.items()) + data
 
 
-@pytest.mark.parametrize("text, message", [
-    (asc_text(drop=["ncols"]), r"missing header key 'ncols'"),
-    (asc_text(drop=["nrows"]), r"missing header key 'nrows'"),
-    (asc_text(drop=["cellsize"]), r"missing header key 'cellsize'"),
-    (asc_text(drop=["yllcorner"]), r"missing header key 'yllcorner'"),
-    (asc_text(drop=["xllcorner", "yllcorner"], xllcenter="5"), r"missing header key 'yllcenter'"),
-    (asc_text(xllcenter="5"), r"mixes"),
-    (asc_text(cellsize="ten"), r"line 5: header key 'cellsize' has a non-numeric value 'ten'"),
-    (asc_text(cellsize="0"), r"cellsize must be > 0"),
-    (asc_text(cellsize="-10"), r"cellsize must be > 0"),
-    (asc_text(cellsize="nan"), r"must be finite"),
-    (asc_text(ncols="3.5"), r"ncols must be a positive integer"),
-    (asc_text(nrows="0", data=""), r"nrows must be a positive integer"),
-    (asc_text(xllcorner="1e3x"), r"non-numeric value '1e3x'"),
-    (asc_text(data="1 2 3\n4 5\n"), r"expected nrows x ncols = 2 x 3 = 6 heights after the header, found 5"),
-    (asc_text(data="1 2 3\n4 5 6 7\n"), r"= 6 heights after the header, found 7"),
-    (asc_text(data="1 2 3\n4 x 6\n"), r"line 7: non-numeric height 'x'"),
-    (asc_text(data="1 2 3\n4 nan 6\n"), r"non-finite height 'nan'"),
-    (asc_text(data="1 2 3\n4 5 6\n").replace("cellsize 10", "cellsize 10 m"), r"line 5: a header line must be"),
-    (asc_text(dx="10"), r"unknown header key 'dx'"),
-    ("ncols 3\nNCOLS 3\n" + asc_text(drop=["ncols"]), r"line 2: header key 'NCOLS' appears twice"),
-    (asc_text(ncols="1", nrows="1", data="5\n"), r"at least 2 x 2"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (asc_text(drop=["ncols"]), r"missing header key 'ncols'"),
+        (asc_text(drop=["nrows"]), r"missing header key 'nrows'"),
+        (asc_text(drop=["cellsize"]), r"missing header key 'cellsize'"),
+        (asc_text(drop=["yllcorner"]), r"missing header key 'yllcorner'"),
+        (asc_text(drop=["xllcorner", "yllcorner"], xllcenter="5"), r"missing header key 'yllcenter'"),
+        (asc_text(xllcenter="5"), r"mixes"),
+        (asc_text(cellsize="ten"), r"line 5: header key 'cellsize' has a non-numeric value 'ten'"),
+        (asc_text(cellsize="0"), r"cellsize must be > 0"),
+        (asc_text(cellsize="-10"), r"cellsize must be > 0"),
+        (asc_text(cellsize="nan"), r"must be finite"),
+        (asc_text(ncols="3.5"), r"ncols must be a positive integer"),
+        (asc_text(nrows="0", data=""), r"nrows must be a positive integer"),
+        (asc_text(xllcorner="1e3x"), r"non-numeric value '1e3x'"),
+        (asc_text(data="1 2 3\n4 5\n"), r"expected nrows x ncols = 2 x 3 = 6 heights after the header, found 5"),
+        (asc_text(data="1 2 3\n4 5 6 7\n"), r"= 6 heights after the header, found 7"),
+        (asc_text(data="1 2 3\n4 x 6\n"), r"line 7: non-numeric height 'x'"),
+        (asc_text(data="1 2 3\n4 nan 6\n"), r"non-finite height 'nan'"),
+        (asc_text(data="1 2 3\n4 5 6\n").replace("cellsize 10", "cellsize 10 m"), r"line 5: a header line must be"),
+        (asc_text(dx="10"), r"unknown header key 'dx'"),
+        ("ncols 3\nNCOLS 3\n" + asc_text(drop=["ncols"]), r"line 2: header key 'NCOLS' appears twice"),
+        (asc_text(ncols="1", nrows="1", data="5\n"), r"at least 2 x 2"),
+    ],
+)
 def test_malformed_ascii_grids(tmp_path, text, message):
     path = tmp_path / "bad.asc"
     path.write_text(text)
@@ -427,8 +445,18 @@ def test_geotiff_without_epsg_and_write_is_reproducible(tmp_path, plane_dem):
     assert_same_dem(back, plane_dem, atol=1e-12)
 
 
-def write_raw_tiff(path, data, *, scale=(10.0, 10.0, 0.0), tiepoint=None, raster_type=1, model_type=1,
-                   transformation=None, nodata=None, extra_keys=()):
+def write_raw_tiff(
+    path,
+    data,
+    *,
+    scale=(10.0, 10.0, 0.0),
+    tiepoint=None,
+    raster_type=1,
+    model_type=1,
+    transformation=None,
+    nodata=None,
+    extra_keys=(),
+):
     keys = [(1024, model_type), (1025, raster_type), *extra_keys]
     directory = [1, 1, 0, len(keys)] + [v for key, value in keys for v in (key, 0, 1, value)]
     tags = [(34735, "H", len(directory), directory, True)]
@@ -453,8 +481,7 @@ def test_tiepoint_anywhere_and_pixel_is_point(tmp_path):
         "area_elsewhere.tif": dict(tiepoint=(3, 2, 0, 530.0, 980.0, 0)),
         "point_origin.tif": dict(tiepoint=(0, 0, 0, 505.0, 995.0, 0), raster_type=2),
         "point_elsewhere.tif": dict(tiepoint=(1.5, 1, 0, 520.0, 985.0, 0), raster_type=2),
-        "transformation.tif": dict(scale=None, transformation=(10, 0, 0, 500, 0, -10, 0, 1000, 0, 0, 0, 0,
-                                                               0, 0, 0, 1)),
+        "transformation.tif": dict(scale=None, transformation=(10, 0, 0, 500, 0, -10, 0, 1000, 0, 0, 0, 0, 0, 0, 0, 1)),
     }
     for name, kwargs in variants.items():
         write_raw_tiff(tmp_path / name, DATA, **kwargs)
@@ -475,18 +502,23 @@ def test_geotiff_nodata_tag_and_nan_pixels(tmp_path):
     assert read_geotiff_dem(tmp_path / "int.tif").heights.tolist() == ints.tolist()
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(scale=None, transformation=(10, 0.5, 0, 500, 0.5, -10, 0, 1000, 0, 0, 0, 0, 0, 0, 0, 1)),
-     "rotated or sheared"),
-    (dict(tiepoint=None), "no georeference"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0, 4, 3, 0, 540.0, 970.0, 0)), "2 tiepoints"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), scale=(10.0, 20.0, 0.0)), "non-square"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), scale=(10.0, -10.0, 0.0)), "must be positive"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), model_type=2), "geographic"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), raster_type=7), "GTRasterTypeGeoKey"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), extra_keys=[(3076, 9002)]), "ProjLinearUnitsGeoKey = 9002"),
-    (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), nodata="none"), "GDAL_NODATA"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (
+            dict(scale=None, transformation=(10, 0.5, 0, 500, 0.5, -10, 0, 1000, 0, 0, 0, 0, 0, 0, 0, 1)),
+            "rotated or sheared",
+        ),
+        (dict(tiepoint=None), "no georeference"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0, 4, 3, 0, 540.0, 970.0, 0)), "2 tiepoints"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), scale=(10.0, 20.0, 0.0)), "non-square"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), scale=(10.0, -10.0, 0.0)), "must be positive"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), model_type=2), "geographic"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), raster_type=7), "GTRasterTypeGeoKey"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), extra_keys=[(3076, 9002)]), "ProjLinearUnitsGeoKey = 9002"),
+        (dict(tiepoint=(0, 0, 0, 500.0, 1000.0, 0), nodata="none"), "GDAL_NODATA"),
+    ],
+)
 def test_unsupported_geotiffs(tmp_path, kwargs, message):
     path = tmp_path / "bad.tif"
     write_raw_tiff(path, DATA, **kwargs)
@@ -533,7 +565,7 @@ def test_terrain_generation_is_byte_reproducible(make_terrain, tmp_path):
 def test_check_detects_a_stale_file(make_terrain, tmp_path):
     asc, tif = make_terrain.write(make_terrain.generate(), tmp_path)
     text = asc.read_text().splitlines()
-    text[10] = text[10].replace(" ", " 1", 1)   # changes one height by >= 1 m
+    text[10] = text[10].replace(" ", " 1", 1)  # changes one height by >= 1 m
     asc.write_text("\n".join(text) + "\n")
     tif.unlink()
     problems = make_terrain.check(tmp_path)
@@ -548,10 +580,10 @@ def test_terrain_covers_the_photos_and_holds_lecture_point_1():
     # Union of both photos' 23 cm frames on the ground at Z = 100 m (the lowest terrain).
     assert xmin <= -320 and xmax >= 3060 and ymin <= -350 and ymax >= 2260
     assert dem.cell_size == 10.0 and dem.nodata_count == 0
-    assert 100.0 == dem.min_height and 245.0 < dem.max_height < 255.0
+    assert dem.min_height == 100.0 and 245.0 < dem.max_height < 255.0
     assert float(dem.height(1260.0, 1410.0)) == 210.0
     X, Y = np.meshgrid(*dem.cell_centres())
-    assert np.degrees(dem.slope(X, Y)).max() > 30.0   # real, partly steep terrain
+    assert np.degrees(dem.slope(X, Y)).max() > 30.0  # real, partly steep terrain
 
 
 def test_module_examples_run():
@@ -560,8 +592,13 @@ def test_module_examples_run():
 
 
 def test_grid_heights_equal_bilinear_lookup():
-    dem = DEM.from_function(lambda X, Y: 150 + 30 * np.sin(X / 70.0) * np.cos(Y / 90.0),
-                            x_origin=0.0, y_origin=500.0, cell_size=10.0, shape=(51, 61))
+    dem = DEM.from_function(
+        lambda X, Y: 150 + 30 * np.sin(X / 70.0) * np.cos(Y / 90.0),
+        x_origin=0.0,
+        y_origin=500.0,
+        cell_size=10.0,
+        shape=(51, 61),
+    )
     X = np.linspace(3.0, 597.0, 37)
     Y = np.linspace(497.0, 4.0, 23)
     fast = dem.grid_heights(X)(Y)

@@ -4,12 +4,12 @@ import sys
 import numpy as np
 import pytest
 import sympy as sp
+from reference import project, rotation_closed_form
 
 from photolib import derive
 from photolib._generated import collinearity as gen
 from photolib.collinearity import eop_jacobian, ground_jacobian
 from photolib.orientation import Camera, Photo
-from reference import project, rotation_closed_form
 
 
 def test_generated_file_is_up_to_date():
@@ -44,8 +44,10 @@ def test_symbolic_rotation_matches_slides():
 
 
 def test_runtime_does_not_import_sympy():
-    code = ("import sys, photolib, photolib.cli, photolib.collinearity, photolib.intersection, photolib.dlt;"
-            "print('sympy' in sys.modules)")
+    code = (
+        "import sys, photolib, photolib.cli, photolib.collinearity, photolib.intersection, photolib.dlt;"
+        "print('sympy' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -55,8 +57,9 @@ def _random_case(rng):
     ang = rng.uniform(-0.3, 0.3, 3)
     C = np.array([rng.uniform(-500, 500), rng.uniform(-500, 500), rng.uniform(800, 3000)])
     photo = Photo(cam, *ang, *C, unit="rad")
-    pts = np.column_stack([rng.uniform(-600, 600, 50) + C[0], rng.uniform(-600, 600, 50) + C[1],
-                           rng.uniform(0, 300, 50)])
+    pts = np.column_stack(
+        [rng.uniform(-600, 600, 50) + C[0], rng.uniform(-600, 600, 50) + C[1], rng.uniform(0, 300, 50)]
+    )
     return cam, ang, C, photo, pts
 
 
@@ -95,8 +98,9 @@ def test_partials_agree_with_central_differences(seed):
 def test_chunked_evaluation_equals_direct():
     cam, ang, C, photo, _ = _random_case(np.random.default_rng(7))
     rng = np.random.default_rng(8)
-    pts = np.column_stack([rng.uniform(-500, 500, 10000) + C[0], rng.uniform(-500, 500, 10000) + C[1],
-                           rng.uniform(0, 200, 10000)])
+    pts = np.column_stack(
+        [rng.uniform(-500, 500, 10000) + C[0], rng.uniform(-500, 500, 10000) + C[1], rng.uniform(0, 200, 10000)]
+    )
     xy, J = ground_jacobian(photo, pts)
     args = (photo.X0, photo.Y0, photo.Z0, *photo.M.ravel(), cam.x0, cam.y0, cam.f)
     direct = gen.collinearity_ground_jacobian(pts[:, 0], pts[:, 1], pts[:, 2], *args)

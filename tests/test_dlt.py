@@ -1,20 +1,37 @@
 import numpy as np
 import pytest
-
-from photolib.dlt import (DltParameters, dlt_design_matrix, dlt_from_orientation, dlt_intersection,
-                          dlt_projection, normalization_2d, normalization_3d)
-from photolib.errors import InputError, ParallelRaysError
-from photolib.orientation import Camera, Photo
 from printed import mismatches
 from reference import intersect_lsq, project
 
+from photolib.dlt import (
+    DltParameters,
+    dlt_design_matrix,
+    dlt_from_orientation,
+    dlt_intersection,
+    dlt_projection,
+    normalization_2d,
+    normalization_3d,
+)
+from photolib.errors import InputError, ParallelRaysError
+from photolib.orientation import Camera, Photo
+
 # Lecture 5, Example 1: the printed solution.
-DLT1 = [["0.0930", "0.0101", "-0.0045", "-105.0332"], ["-0.00999", "0.0930", "0.0038", "-75.1536"],
-        ["-0.000032205", "0.000021446", "-0.00061413", "1"]]
-DLT2 = [["0.0947", "0.0080", "-0.0028", "-188.9681"], ["-0.0078", "0.0946", "0.0061", "-79.8529"],
-        ["-0.000021819", "0.000038143", "-0.00062364", "1"]]
-A_SLIDE = [["0.0939", "0.0095", "0.0136"], ["-0.0083", "0.0919", "0.0354"], ["0.0933", "0.0105", "-0.0439"],
-           ["-0.0067", "0.0927", "0.0374"]]
+DLT1 = [
+    ["0.0930", "0.0101", "-0.0045", "-105.0332"],
+    ["-0.00999", "0.0930", "0.0038", "-75.1536"],
+    ["-0.000032205", "0.000021446", "-0.00061413", "1"],
+]
+DLT2 = [
+    ["0.0947", "0.0080", "-0.0028", "-188.9681"],
+    ["-0.0078", "0.0946", "0.0061", "-79.8529"],
+    ["-0.000021819", "0.000038143", "-0.00062364", "1"],
+]
+A_SLIDE = [
+    ["0.0939", "0.0095", "0.0136"],
+    ["-0.0083", "0.0919", "0.0354"],
+    ["0.0933", "0.0105", "-0.0439"],
+    ["-0.0067", "0.0927", "0.0374"],
+]
 L_SLIDE = ["134.5513", "126.5911", "123.1383", "130.1096"]
 
 
@@ -73,14 +90,15 @@ def test_normalised_equals_plain_on_exact_data_and_batches(pair):
 
 def _three_photo_block(E, N):
     cam = Camera(0.0, 0.0, 152.0)
-    photos = [Photo(cam, 1, -2, 3, E + 0, N + 0, 1500, unit="deg", name="a"),
-              Photo(cam, -1, 1, 2, E + 800, N + 20, 1510, unit="deg", name="b"),
-              Photo(cam, 2, 0, -1, E + 400, N + 700, 1490, unit="deg", name="c")]
+    photos = [
+        Photo(cam, 1, -2, 3, E + 0, N + 0, 1500, unit="deg", name="a"),
+        Photo(cam, -1, 1, 2, E + 800, N + 20, 1510, unit="deg", name="b"),
+        Photo(cam, 2, 0, -1, E + 400, N + 700, 1490, unit="deg", name="c"),
+    ]
     rng = np.random.default_rng(3)
     local = np.column_stack([rng.uniform(100, 700, 40), rng.uniform(100, 600, 40), rng.uniform(0, 200, 40)])
     truth = local + [E, N, 0]
-    xy = np.stack([project((0, 0, 152.0), (p.omega, p.phi, p.kappa, p.X0, p.Y0, p.Z0), truth)
-                   for p in photos], 1)
+    xy = np.stack([project((0, 0, 152.0), (p.omega, p.phi, p.kappa, p.X0, p.Y0, p.Z0), truth) for p in photos], 1)
     noise = np.random.default_rng(4).normal(0, 0.005, xy.shape)
     return photos, xy, noise, local
 
@@ -95,8 +113,10 @@ def test_normalisation_makes_the_solution_independent_of_the_ground_origin():
         exact_norm = dlt_intersection(photos, xy, normalize=True).ground - [E, N, 0]
         assert np.abs(exact_norm - local).max() < 1e-8
         assert np.abs(exact_plain - local).max() < 1e-6
-        sols[E] = (dlt_intersection(photos, xy + noise).ground - [E, N, 0],
-                   dlt_intersection(photos, xy + noise, normalize=True).ground - [E, N, 0])
+        sols[E] = (
+            dlt_intersection(photos, xy + noise).ground - [E, N, 0],
+            dlt_intersection(photos, xy + noise, normalize=True).ground - [E, N, 0],
+        )
     plain_shift = np.abs(sols[0.0][0] - sols[500000.0][0]).max()
     norm_shift = np.abs(sols[0.0][1] - sols[500000.0][1]).max()
     assert norm_shift < 1e-6

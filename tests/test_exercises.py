@@ -2,11 +2,11 @@ import json
 
 import numpy as np
 import pytest
+from reference import intersect_lsq
 
 from photolib import exercises
 from photolib.datasets import load_lecture5
 from photolib.exercises import EXERCISE_POINTS, check_exercise_5_1, check_exercise_5_2, student_copy
-from reference import intersect_lsq
 
 CHECKS = [check_exercise_5_1, check_exercise_5_2]
 
@@ -51,8 +51,9 @@ def test_not_attempted(check):
 
 
 @pytest.mark.parametrize("check", CHECKS)
-@pytest.mark.parametrize("mistake, words", [("radians", "degrees"), ("mm", "millimetres and metres"),
-                                            ("swapped", "swapped")])
+@pytest.mark.parametrize(
+    "mistake, words", [("radians", "degrees"), ("mm", "millimetres and metres"), ("swapped", "swapped")]
+)
 def test_hints_for_typical_mistakes(check, mistake, words):
     report = check(_solve_independently(mistake))
     for p in report.points:
@@ -65,6 +66,7 @@ def test_hint_for_M_instead_of_MT(check):
     """Inverse collinearity with M instead of R = M^T: the student's initial point and rays are wrong."""
     from photolib.exercises import _transposed_mistake
     from photolib.intersection import collinearity_intersection
+
     p = load_lecture5()
     photos = [_transposed_mistake(p.photos["1"]), _transposed_mistake(p.photos["2"])]
     # the transposed matrix equals the rotation with negated angles applied in reverse order:
@@ -96,12 +98,22 @@ def test_invalid_and_partial_answers():
 
 
 def test_student_copy_replaces_solutions_and_clears_outputs():
-    nb = {"cells": [
-        {"cell_type": "markdown", "metadata": {}, "source": "text"},
-        {"cell_type": "code", "metadata": {}, "execution_count": 3, "outputs": [{"output_type": "stream"}],
-         "source": "answers = {}\n### BEGIN SOLUTION\nanswers['2'] = (1, 2, 3)\n### END SOLUTION\nprint(1)"},
-        {"cell_type": "code", "metadata": {}, "execution_count": 4, "outputs": [], "source": "x = 1"},
-    ], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
+    nb = {
+        "cells": [
+            {"cell_type": "markdown", "metadata": {}, "source": "text"},
+            {
+                "cell_type": "code",
+                "metadata": {},
+                "execution_count": 3,
+                "outputs": [{"output_type": "stream"}],
+                "source": "answers = {}\n### BEGIN SOLUTION\nanswers['2'] = (1, 2, 3)\n### END SOLUTION\nprint(1)",
+            },
+            {"cell_type": "code", "metadata": {}, "execution_count": 4, "outputs": [], "source": "x = 1"},
+        ],
+        "metadata": {},
+        "nbformat": 4,
+        "nbformat_minor": 5,
+    }
     sc = student_copy(nb)
     src = sc["cells"][1]["source"]
     assert "answers['2']" not in src and "# YOUR CODE HERE\nraise NotImplementedError()" in src
@@ -123,10 +135,11 @@ def test_student_copies_are_up_to_date():
 # lookups and the lecture's loop written here, and the right answer by brute force -- a dense sampling
 # of the ray from above the highest terrain down to the first sample below it, refined by bisection.
 
-from photolib.dem import read_dem  # noqa: E402
-from photolib.datasets import data_path  # noqa: E402
-from photolib.exercises import MONOPLOT_DEM, check_exercise_monoplot  # noqa: E402
 from reference import rotation_closed_form  # noqa: E402
+
+from photolib.datasets import data_path  # noqa: E402
+from photolib.dem import read_dem  # noqa: E402
+from photolib.exercises import MONOPLOT_DEM, check_exercise_monoplot  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -149,8 +162,12 @@ def _lookup(terrain, X, Y, how="bilinear"):
         c0 = np.minimum(np.floor(c).astype(int), nx - 2)
         r0 = np.minimum(np.floor(r).astype(int), ny - 2)
         u, v = c - c0, r - r0
-        z = (H[r0, c0] * (1 - u) * (1 - v) + H[r0, c0 + 1] * u * (1 - v)
-             + H[r0 + 1, c0] * (1 - u) * v + H[r0 + 1, c0 + 1] * u * v)
+        z = (
+            H[r0, c0] * (1 - u) * (1 - v)
+            + H[r0, c0 + 1] * u * (1 - v)
+            + H[r0 + 1, c0] * (1 - u) * v
+            + H[r0 + 1, c0 + 1] * u * v
+        )
     return np.where(inside, z, np.nan)
 
 
@@ -245,17 +262,20 @@ def test_monoplot_not_attempted():
         assert "not attempted" in repr(report)
 
 
-@pytest.mark.parametrize("mistake, words", [
-    ("first pass", "point 1 of the lecture's loop"),
-    ("dem height only", "only Z was read from the DEM"),
-    ("stopped early", "stopped too early"),
-    ("radians", "degrees"),
-    ("double conversion", "radians twice"),
-    ("transpose", "M^T"),
-    ("swapped", "X and Y are swapped"),
-    ("nearest", "bilinearly"),
-    ("no principal point", "not on the ray"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        ("first pass", "point 1 of the lecture's loop"),
+        ("dem height only", "only Z was read from the DEM"),
+        ("stopped early", "stopped too early"),
+        ("radians", "degrees"),
+        ("double conversion", "radians twice"),
+        ("transpose", "M^T"),
+        ("swapped", "X and Y are swapped"),
+        ("nearest", "bilinearly"),
+        ("no principal point", "not on the ray"),
+    ],
+)
 def test_monoplot_hints_for_typical_mistakes(terrain, mistake, words):
     right = _monoplot_answers(terrain)
     answers = _monoplot_answers(terrain, mistake=mistake)
@@ -271,9 +291,11 @@ def test_monoplot_hints_for_typical_mistakes(terrain, mistake, words):
 
 def test_monoplot_hints_for_wrong_data(terrain):
     right = _monoplot_answers(terrain)
-    cases = [(_monoplot_answers(terrain, "1", mistake="loop"), "photo 2 with its image coordinates x'', y''"),
-             (_monoplot_answers(terrain, "2", mistake="loop", xy_from="1"), "do not belong to the photo"),
-             ({k: v * 1000 for k, v in right.items()}, "millimetres and metres")]
+    cases = [
+        (_monoplot_answers(terrain, "1", mistake="loop"), "photo 2 with its image coordinates x'', y''"),
+        (_monoplot_answers(terrain, "2", mistake="loop", xy_from="1"), "do not belong to the photo"),
+        ({k: v * 1000 for k, v in right.items()}, "millimetres and metres"),
+    ]
     p = load_lecture5()
     pair_ = [p.photos["1"], p.photos["2"]]
     cams = [(ph.camera.x0, ph.camera.y0, ph.camera.f) for ph in pair_]
@@ -292,8 +314,11 @@ def test_monoplot_hints_for_wrong_data(terrain):
 
 def test_monoplot_answer_is_never_printed(terrain):
     truth = _monoplot_answers(terrain)
-    for wrong in ({k: v + 3.0 for k, v in truth.items()}, _monoplot_answers(terrain, mistake="first pass"),
-                  _monoplot_answers(terrain, mistake="stopped early")):
+    for wrong in (
+        {k: v + 3.0 for k, v in truth.items()},
+        _monoplot_answers(terrain, mistake="first pass"),
+        _monoplot_answers(terrain, mistake="stopped early"),
+    ):
         text = repr(check_exercise_monoplot(wrong))
         for v in truth.values():
             for c in v:
@@ -316,10 +341,10 @@ def test_monoplot_invalid_and_partial_answers(terrain):
 # the pixel -> mm conversion written here from the sensor definition (data/README.md, section "scene");
 # each typical mistake made in that independent solution, not by photolib.
 
+from reference import project as _project  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
 from photolib.exercises import check_exercise_resection, resection_exercise_data  # noqa: E402
-from reference import project as _project  # noqa: E402
 
 
 def _px_to_mm(rc, W, H, p, half=0.5, y_up=True):
@@ -331,8 +356,15 @@ def _px_to_mm(rc, W, H, p, half=0.5, y_up=True):
 
 def _resect_lsq(cam, xy, ground, start):
     """Exterior orientation (omega, phi, kappa rad, X0, Y0, Z0 m) by scipy's least squares, no photolib."""
-    sol = least_squares(lambda q: (_project(cam, q, ground) - xy).ravel(), np.asarray(start, float),
-                        xtol=1e-15, ftol=1e-15, gtol=1e-15, x_scale=[1e-3] * 3 + [1.0] * 3, max_nfev=2000)
+    sol = least_squares(
+        lambda q: (_project(cam, q, ground) - xy).ravel(),
+        np.asarray(start, float),
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        x_scale=[1e-3] * 3 + [1.0] * 3,
+        max_nfev=2000,
+    )
     return sol.x
 
 
@@ -350,9 +382,9 @@ def _resection_answer(mistake=None):
     W, H, p = ex.sensor.width_px, ex.sensor.height_px, ex.sensor.pixel_size
     cam = (ex.camera.x0, ex.camera.y0, ex.camera.f)
     xy = _px_to_mm(rc, W, H, p)
-    if mistake == "pixels":            # offsets from the frame centre in pixels, not mm
+    if mistake == "pixels":  # offsets from the frame centre in pixels, not mm
         xy = _px_to_mm(rc, W, H, 1.0)
-    elif mistake == "raw pixels":      # (col, row) as they come
+    elif mistake == "raw pixels":  # (col, row) as they come
         xy = rc[:, ::-1].copy()
     elif mistake == "row col swapped":
         xy = _px_to_mm(rc[:, ::-1], W, H, p)
@@ -386,6 +418,7 @@ def test_resection_right_answer():
     turned = dict(answer, kappa=answer["kappa"] + 360.0)
     assert check_exercise_resection(turned).all_correct
     from photolib.control import space_resection
+
     ex, ids, rc, ground = _resection_data()
     xy = np.column_stack(ex.sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
     r = space_resection(ex.camera, xy, ground, ids=ids, sigma0_prior=ex.sigma_mm)
@@ -399,18 +432,21 @@ def test_resection_not_attempted():
         assert "not attempted" in repr(report)
 
 
-@pytest.mark.parametrize("mistake, words", [
-    ("radians", "radians"),
-    ("pixels", "must be in mm"),
-    ("raw pixels", "rows going down"),
-    ("row col swapped", "row and column are swapped"),
-    ("y down", "y axis points up"),
-    ("half pixel", "half a pixel"),
-    ("no principal point", "principal point"),
-    ("swapped XY", "X and Y of the GCPs are swapped"),
-    ("paired by position", "not by GCP id"),
-    ("without G04", "without G04"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        ("radians", "radians"),
+        ("pixels", "must be in mm"),
+        ("raw pixels", "rows going down"),
+        ("row col swapped", "row and column are swapped"),
+        ("y down", "y axis points up"),
+        ("half pixel", "half a pixel"),
+        ("no principal point", "principal point"),
+        ("swapped XY", "X and Y of the GCPs are swapped"),
+        ("paired by position", "not by GCP id"),
+        ("without G04", "without G04"),
+    ],
+)
 def test_resection_hints_for_typical_mistakes(mistake, words):
     report = check_exercise_resection(_resection_answer(mistake))
     assert not report.all_correct, report
@@ -435,8 +471,11 @@ def test_resection_generic_hints():
 
 def test_resection_answer_is_never_printed():
     answer = _resection_answer()
-    for wrong in (dict(answer, X0=answer["X0"] + 3.0), _resection_answer("no principal point"),
-                  _resection_answer("radians")):
+    for wrong in (
+        dict(answer, X0=answer["X0"] + 3.0),
+        _resection_answer("no principal point"),
+        _resection_answer("radians"),
+    ):
         text = repr(check_exercise_resection(wrong))
         for k, v in answer.items():
             assert f"{v:.3f}" not in text and f"{v:.1f}" not in text, (k, text)
@@ -444,8 +483,13 @@ def test_resection_answer_is_never_printed():
 
 def test_resection_invalid_answers():
     answer = _resection_answer()
-    for bad in ([1, 2, 3], {"omega": 1.0, "phi": 2.0}, {"omega": "a", "phi": 0, "kappa": 0},
-                {"X0": np.nan, "Y0": 0.0, "Z0": 0.0}, {"w": 1.0}):
+    for bad in (
+        [1, 2, 3],
+        {"omega": 1.0, "phi": 2.0},
+        {"omega": "a", "phi": 0, "kappa": 0},
+        {"X0": np.nan, "Y0": 0.0, "Z0": 0.0},
+        {"w": 1.0},
+    ):
         report = check_exercise_resection(bad)
         assert all(p.status == "invalid" for p in report.points), (bad, report)
     partial = check_exercise_resection({k: answer[k] for k in ("omega", "phi", "kappa")})
@@ -457,9 +501,14 @@ def test_resection_invalid_answers():
 # scene's orientation read from data/scene.json as plain JSON, the rotation from tests/reference.py, inverse
 # collinearity, the pixel convention and the DEM lookup (_lookup above) written here.
 
-from photolib.exercises import (ORTHO_CELL_EXERCISE, RECTIFY_CORNERS_EXERCISE,  # noqa: E402
-                                check_exercise_ortho_cell, check_exercise_rectify_corners)
 from reference import project as _reference_project  # noqa: E402
+
+from photolib.exercises import (  # noqa: E402
+    ORTHO_CELL_EXERCISE,
+    RECTIFY_CORNERS_EXERCISE,
+    check_exercise_ortho_cell,
+    check_exercise_rectify_corners,
+)
 
 
 def _rect_scene(pid):
@@ -468,8 +517,13 @@ def _rect_scene(pid):
     ph = doc["photos"][pid]
     cam = doc["cameras"][ph["camera"]]
     s = cam["sensor"]
-    return ((cam["x0"], cam["y0"], cam["f"]), np.array([ph["omega"], ph["phi"], ph["kappa"]], float),
-            np.array([ph["X0"], ph["Y0"], ph["Z0"]], float), (s["width_px"], s["height_px"]), s["pixel_size"])
+    return (
+        (cam["x0"], cam["y0"], cam["f"]),
+        np.array([ph["omega"], ph["phi"], ph["kappa"]], float),
+        np.array([ph["X0"], ph["Y0"], ph["Z0"]], float),
+        (s["width_px"], s["height_px"]),
+        s["pixel_size"],
+    )
 
 
 def _rect_corner_answers(terrain, mistake=None):
@@ -504,7 +558,7 @@ def test_rectify_corners_right_answers(terrain):
     report = check_exercise_rectify_corners(answers)
     assert report.all_correct, report
     assert max(q.distance for q in report.points) < 1e-6
-    answers["corners"] = answers["corners"][:, :2]           # (X, Y) only is fine too
+    answers["corners"] = answers["corners"][:, :2]  # (X, Y) only is fine too
     assert check_exercise_rectify_corners(answers).all_correct
 
 
@@ -514,17 +568,20 @@ def test_rectify_corners_not_attempted():
         assert not report.attempted and "not attempted" in repr(report)
 
 
-@pytest.mark.parametrize("mistake, words", [
-    ("radians", "degrees"),
-    ("transpose", "M^T"),
-    ("pixel centres", "outer corners of the pixel area"),
-    ("pixels", "photo coordinates are in mm"),
-    ("f in m", "f was taken in metres"),
-    ("principal point", "principal point"),
-    ("height zero", "mean terrain height"),
-    ("order", "in the order upper left, upper right"),
-    ("swapped", "X and Y are swapped"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        ("radians", "degrees"),
+        ("transpose", "M^T"),
+        ("pixel centres", "outer corners of the pixel area"),
+        ("pixels", "photo coordinates are in mm"),
+        ("f in m", "f was taken in metres"),
+        ("principal point", "principal point"),
+        ("height zero", "mean terrain height"),
+        ("order", "in the order upper left, upper right"),
+        ("swapped", "X and Y are swapped"),
+    ],
+)
 def test_rectify_corners_hints(terrain, mistake, words):
     right = _rect_corner_answers(terrain)["corners"]
     corners = _rect_corner_answers(terrain, mistake)["corners"]
@@ -535,8 +592,10 @@ def test_rectify_corners_hints(terrain, mistake, words):
     assert report["gsd"].status == "missing"
 
 
-@pytest.mark.parametrize("mistake, words", [("flying height", "height above the plane"),
-                                            ("micrometres", "factor of 1000"), ("frame", "whole footprint")])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [("flying height", "height above the plane"), ("micrometres", "factor of 1000"), ("frame", "whole footprint")],
+)
 def test_rectify_gsd_hints(terrain, mistake, words):
     report = check_exercise_rectify_corners({"gsd": _rect_corner_answers(terrain, mistake)["gsd"]})
     assert report["gsd"].status == "wrong" and words in report["gsd"].message, report
@@ -546,7 +605,7 @@ def test_rectify_gsd_hints(terrain, mistake, words):
 def test_rectify_corners_wrong_height_and_invalid(terrain):
     answers = _rect_corner_answers(terrain)
     corners = answers["corners"].copy()
-    corners[:, 2] = 0.0                                       # X, Y right, Z not the plane's
+    corners[:, 2] = 0.0  # X, Y right, Z not the plane's
     report = check_exercise_rectify_corners({"corners": corners, "gsd": answers["gsd"]})
     assert all(q.status == "wrong" and "X and Y are right" in q.message for q in report.points[:4])
     assert report["gsd"].status == "correct"
@@ -593,7 +652,7 @@ def _ortho_cell_answers(terrain, mistake=None):
         cam = (0.0, 0.0, f) if mistake == "principal point" else (x0, y0, f / 1000 if mistake == "f in m" else f)
         x, y = _reference_project(cam, (*ang, *C), [X, Y, Zimg])
     if mistake == "plane":
-        Z = float(_lookup(terrain, X, Y))                     # the right Z, but the plane's image point
+        Z = float(_lookup(terrain, X, Y))  # the right Z, but the plane's image point
     if mistake == "swapped xy":
         x, y = y, x
     col, row = x / p + W / 2 - 0.5, H / 2 - y / p - 0.5
@@ -605,7 +664,7 @@ def _ortho_cell_answers(terrain, mistake=None):
         col, row = col * p, row * p
     elif mistake == "swapped rc":
         row, col = col, row
-    if mistake == "north":              # (that Y is outside the DEM: only Y is answered wrongly)
+    if mistake == "north":  # (that Y is outside the DEM: only Y is answered wrongly)
         Y = spec["y_origin"] + r * cell
     return {"X": X, "Y": Y, "Z": Z, "x": x, "y": y, "row": row, "col": col}
 
@@ -622,27 +681,39 @@ def test_ortho_cell_not_attempted():
         assert not report.attempted and "not attempted" in repr(report)
 
 
-@pytest.mark.parametrize("mistake, words", [
-    # mistake -> {answer key: words in its message}; every other key is right or says it follows from the mistake
-    ("corner", {"X": "upper-left corner", "Y": "upper-left corner", "Z": "follows from your X, Y",
-                "x": "follows from your X, Y, Z", "y": "follows from your X, Y, Z",
-                "row": "follows from your x, y", "col": "follows from your x, y"}),
-    ("swapped cell", {"X": "swapped", "Y": "swapped"}),
-    ("north", {"Y": "rows count southwards"}),
-    ("mean", {"Z": "mean terrain height", "x": "follows from your X, Y, Z", "y": "follows from your X, Y, Z"}),
-    ("nearest", {"Z": "nearest DEM cell"}),
-    ("wrong Z", {"Z": "Z = the DEM's bilinear height", "x": "follows from your X, Y, Z"}),
-    ("plane", {"x": "mean-height plane", "y": "mean-height plane"}),
-    ("radians", {"x": "degrees", "y": "degrees"}),
-    ("transpose", {"x": "M^T", "y": "M^T"}),
-    ("principal point", {"x": "principal point", "y": "principal point"}),
-    ("f in m", {"x": "factor of 1000", "y": "factor of 1000"}),
-    ("swapped xy", {"x": "x and y are swapped", "y": "x and y are swapped"}),
-    ("half pixel", {"row": "half a pixel", "col": "half a pixel"}),
-    ("y down", {"row": "rows run downwards"}),
-    ("mm", {"row": "still in mm", "col": "still in mm"}),
-    ("swapped rc", {"row": "row and column are swapped", "col": "row and column are swapped"}),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        # mistake -> {answer key: words in its message}; every other key is right or says it follows from the mistake
+        (
+            "corner",
+            {
+                "X": "upper-left corner",
+                "Y": "upper-left corner",
+                "Z": "follows from your X, Y",
+                "x": "follows from your X, Y, Z",
+                "y": "follows from your X, Y, Z",
+                "row": "follows from your x, y",
+                "col": "follows from your x, y",
+            },
+        ),
+        ("swapped cell", {"X": "swapped", "Y": "swapped"}),
+        ("north", {"Y": "rows count southwards"}),
+        ("mean", {"Z": "mean terrain height", "x": "follows from your X, Y, Z", "y": "follows from your X, Y, Z"}),
+        ("nearest", {"Z": "nearest DEM cell"}),
+        ("wrong Z", {"Z": "Z = the DEM's bilinear height", "x": "follows from your X, Y, Z"}),
+        ("plane", {"x": "mean-height plane", "y": "mean-height plane"}),
+        ("radians", {"x": "degrees", "y": "degrees"}),
+        ("transpose", {"x": "M^T", "y": "M^T"}),
+        ("principal point", {"x": "principal point", "y": "principal point"}),
+        ("f in m", {"x": "factor of 1000", "y": "factor of 1000"}),
+        ("swapped xy", {"x": "x and y are swapped", "y": "x and y are swapped"}),
+        ("half pixel", {"row": "half a pixel", "col": "half a pixel"}),
+        ("y down", {"row": "rows run downwards"}),
+        ("mm", {"row": "still in mm", "col": "still in mm"}),
+        ("swapped rc", {"row": "row and column are swapped", "col": "row and column are swapped"}),
+    ],
+)
 def test_ortho_cell_hints(terrain, mistake, words):
     right = _ortho_cell_answers(terrain)
     answers = _ortho_cell_answers(terrain, mistake)
@@ -651,7 +722,7 @@ def test_ortho_cell_hints(terrain, mistake, words):
         if q.point in words:
             assert abs(answers[q.point] - right[q.point]) > 5 * {"row": 0.005, "col": 0.005}.get(q.point, 0.001)
             assert q.status == "wrong" and words[q.point] in q.message, (mistake, q.point, q.message)
-        else:   # upstream answers are right; downstream ones follow from the mistake and say so
+        else:  # upstream answers are right; downstream ones follow from the mistake and say so
             assert q.status == "correct" or "follows from your" in q.message, (mistake, q.point, q.message)
 
 

@@ -2,28 +2,45 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from photolib.collinearity import collinearity
-from photolib.errors import (BehindCameraError, ConvergenceError, InputError, ParallelRaysError,
-                             ZeroParallaxError)
-from photolib.intersection import (collinearity_intersection, parallax_applicable, parallax_initial_values,
-                                   ray_intersection)
-from photolib.orientation import Camera, Photo
 from printed import mismatches
 from reference import intersect_lsq, project
 
+from photolib.collinearity import collinearity
+from photolib.errors import BehindCameraError, ConvergenceError, InputError, ParallelRaysError, ZeroParallaxError
+from photolib.intersection import (
+    collinearity_intersection,
+    parallax_applicable,
+    parallax_initial_values,
+    ray_intersection,
+)
+from photolib.orientation import Camera, Photo
+
 # Lecture 5, Example 2 as printed on the slides.
-A1_SLIDE = [["0.1110", "0.0112", "0.0161"], ["-0.0098", "0.1087", "0.0418"], ["0.1060", "0.0119", "-0.0499"],
-            ["-0.0076", "0.1053", "0.0425"]]
+A1_SLIDE = [
+    ["0.1110", "0.0112", "0.0161"],
+    ["-0.0098", "0.1087", "0.0418"],
+    ["0.1060", "0.0119", "-0.0499"],
+    ["-0.0076", "0.1053", "0.0425"],
+]
 F1_SLIDE = ["29.5181", "51.4376", "-67.398", "50.2993"]
 L1_SLIDE = ["159.06", "149.65", "139.9", "147.93"]
-A2_SLIDE = [["0.1091", "0.011", "0.0158"], ["-0.0096", "0.1068", "0.0411"], ["0.1042", "0.0117", "-0.049"],
-            ["-0.0075", "0.1035", "0.0418"]]
+A2_SLIDE = [
+    ["0.1091", "0.011", "0.0158"],
+    ["-0.0096", "0.1068", "0.0411"],
+    ["0.1042", "0.0117", "-0.049"],
+    ["-0.0075", "0.1035", "0.0418"],
+]
 
 
 def _ref(photo):
-    return (photo.camera.x0, photo.camera.y0, photo.camera.f), (photo.omega, photo.phi, photo.kappa,
-                                                                photo.X0, photo.Y0, photo.Z0)
+    return (photo.camera.x0, photo.camera.y0, photo.camera.f), (
+        photo.omega,
+        photo.phi,
+        photo.kappa,
+        photo.X0,
+        photo.Y0,
+        photo.Z0,
+    )
 
 
 def test_example2_initial_values(pair, lecture_xy):
@@ -101,6 +118,7 @@ def test_precision_quantities_are_consistent(pair, lecture_xy):
 
 # --------------------------------------------------------------------------- property tests
 
+
 @st.composite
 def blocks(draw, min_photos=2, max_photos=6):
     """A random ground point seen by n well-spread cameras."""
@@ -114,8 +132,9 @@ def blocks(draw, min_photos=2, max_photos=6):
         az = 2 * np.pi * k / n + draw(st.floats(-0.3, 0.3))
         rad = H * draw(st.floats(0.25, 0.6))
         ang = [draw(st.floats(-0.15, 0.15)), draw(st.floats(-0.15, 0.15)), draw(st.floats(-np.pi, np.pi))]
-        eos.append((*ang, point[0] + rad * np.cos(az), point[1] + rad * np.sin(az),
-                    point[2] + H * draw(st.floats(0.9, 1.1))))
+        eos.append(
+            (*ang, point[0] + rad * np.cos(az), point[1] + rad * np.sin(az), point[2] + H * draw(st.floats(0.9, 1.1)))
+        )
     return cam, eos, point
 
 
@@ -165,6 +184,7 @@ def test_many_points_vectorised():
 
 # --------------------------------------------------------------------------- initial values and geometry
 
+
 @pytest.mark.parametrize("kappa, base", [(90, (700, 0)), (180, (700, 0)), (0, (0, 700)), (-45, (500, 500))])
 def test_rotated_photos_use_linear_initial_values_and_converge(kappa, base):
     """kappa = 90 or 180 deg, or a strip along Y: the image x axis does not run along the base."""
@@ -201,8 +221,10 @@ def test_parallel_rays():
 
 def test_coinciding_photos():
     cam = Camera(0, 0, 150)
-    photos = [Photo(cam, 0, 0, 0, 5, 5, 1000, unit="deg", name="a"),
-              Photo(cam, 1, 0, 0, 5, 5, 1000, unit="deg", name="b")]
+    photos = [
+        Photo(cam, 0, 0, 0, 5, 5, 1000, unit="deg", name="a"),
+        Photo(cam, 1, 0, 0, 5, 5, 1000, unit="deg", name="b"),
+    ]
     with pytest.raises(ParallelRaysError, match="same perspective centre"):
         collinearity_intersection(photos, [[1.0, 2.0], [1.0, 2.0]])
 
@@ -210,8 +232,7 @@ def test_coinciding_photos():
 def test_zero_parallax(pair):
     with pytest.raises(ZeroParallaxError, match="parallax"):
         parallax_initial_values(pair[0], pair[1], [10.0, 5.0], [10.0, 5.0])
-    r = collinearity_intersection(pair, [[10.0, 5.0], [10.0, 5.0]], initial="parallax", errors="flag",
-                                  min_angle_deg=0)
+    r = collinearity_intersection(pair, [[10.0, 5.0], [10.0, 5.0]], initial="parallax", errors="flag", min_angle_deg=0)
     assert r.status[0] in ("ZeroParallaxError", "ParallelRaysError")
 
 
@@ -232,6 +253,7 @@ def test_no_convergence_is_reported(pair, lecture_xy):
 
 def test_flag_mode_keeps_the_good_points(pair, lecture_xy):
     from photolib.collinearity import image_ray
+
     xy = lecture_xy.copy()
     d = image_ray(pair[0], xy[3, 0])  # make photo 2's ray of point 4 parallel to photo 1's
     xy[3, 1] = collinearity(pair[1], pair[1].centre + 1000 * d)
@@ -252,10 +274,13 @@ def test_weights(pair, lecture_xy):
         collinearity_intersection(pair, lecture_xy, weights=[1.0, 1.0, 1.0])
 
 
-@pytest.mark.parametrize("bad, message", [
-    (np.zeros((2, 3)), "shape"),
-    ([[np.nan, 1.0], [1.0, 1.0]], "NaN"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (np.zeros((2, 3)), "shape"),
+        ([[np.nan, 1.0], [1.0, 1.0]], "NaN"),
+    ],
+)
 def test_bad_observations(pair, bad, message):
     with pytest.raises(InputError, match=message):
         collinearity_intersection(pair, bad)
@@ -269,6 +294,7 @@ def test_one_photo_is_not_enough(pair):
 def test_block_processing_equals_one_batch(pair, lecture_xy, monkeypatch):
     import photolib.intersection as inter
     from photolib.collinearity import image_ray
+
     xy = np.concatenate([lecture_xy, lecture_xy, lecture_xy])  # 24 points
     d = image_ray(pair[0], xy[13, 0])
     xy[13, 1] = collinearity(pair[1], pair[1].centre + 1000 * d)  # parallel rays at index 13

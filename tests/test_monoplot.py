@@ -20,11 +20,14 @@ def ground_points(dem, n, rng, lo=200, hi=800):
     return np.column_stack([X, Y, dem.height(X, Y)])
 
 
-@pytest.mark.parametrize("func", [
-    lambda X, Y: 0 * X + 150.0,
-    lambda X, Y: 100 + 0.1 * X - 0.05 * Y,
-    lambda X, Y: 150 + 30 * np.sin(X / 150) * np.cos(Y / 200),
-])
+@pytest.mark.parametrize(
+    "func",
+    [
+        lambda X, Y: 0 * X + 150.0,
+        lambda X, Y: 100 + 0.1 * X - 0.05 * Y,
+        lambda X, Y: 150 + 30 * np.sin(X / 150) * np.cos(Y / 200),
+    ],
+)
 @pytest.mark.parametrize("method", ["lecture", "robust"])
 def test_project_then_monoplot_back(func, method):
     dem = grid(func)
@@ -98,8 +101,10 @@ def test_gentle_terrain_has_small_convergence_factor():
 
 def _ridge_case():
     """A floor at 100 m and a 20 m wide wall 200 m high at X = 700..720 (camera at X = 500)."""
+
     def heights(X, Y):
         return np.where((X >= 700) & (X <= 720), 300.0, 100.0) + 0 * Y
+
     dem = grid(heights, cell=5, shape=(401, 401))
     photo = Photo(CAM, 0, 0, 0, 500, 500, 1000, unit="deg", name="v")
     floor_point = np.array([[770.0, 500.0, 100.0]])  # behind the wall, seen from the camera: hidden
@@ -144,6 +149,7 @@ def test_flag_mode_keeps_good_points():
 
 def test_blocks_equal_one_batch(monkeypatch):
     import photolib.monoplot as mp
+
     dem = grid(lambda X, Y: 150 + 30 * np.sin(X / 150) * np.cos(Y / 200))
     xy = collinearity(VERTICAL, ground_points(dem, 50, np.random.default_rng(4)))
     a = monoplot_robust(VERTICAL, dem, xy)

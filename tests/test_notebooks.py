@@ -11,8 +11,9 @@ SOLUTIONS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 STUDENT = sorted((ROOT / "notebooks" / "exercises").glob("*.ipynb"))
 # absolute machine paths that must not be stored in a notebook (written in pieces so that this
 # file does not itself contain them)
-ABSOLUTE = re.compile("|".join(re.escape("/" + d + "/") for d in ("home", "root", "tmp", "Users", "work"))
-                      + r"|[A-Z]:\\\\|site-packages")
+ABSOLUTE = re.compile(
+    "|".join(re.escape("/" + d + "/") for d in ("home", "root", "tmp", "Users", "work")) + r"|[A-Z]:\\\\|site-packages"
+)
 
 
 def _load(p):
@@ -57,8 +58,7 @@ def test_student_copy_runs_with_exercises_not_done(path):
     from nbclient import NotebookClient
 
     nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=300, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     errors = []
     for c in nb.cells:
         if c.cell_type != "code":
@@ -68,6 +68,10 @@ def test_student_copy_runs_with_exercises_not_done(path):
                 errors.append((o.ename, "raises-exception" in c.metadata.get("tags", [])))
     assert errors, "a student copy should have unfinished exercises"
     assert all(name == "NotImplementedError" and tagged for name, tagged in errors), errors
-    texts = ["".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
-             for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    texts = [
+        "".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+        for c in nb.cells
+        if c.cell_type == "code"
+        for o in c.outputs
+    ]
     assert any("not attempted" in t for t in texts), "the self-checks should report 'not attempted'"

@@ -50,7 +50,7 @@ def test_closed_loop_orthophoto_matches_the_texture(scene):
     truth = _truth(scene, o.georef)
     shifts = _tile_shifts(truth, o.image, o.valid)
     assert len(shifts) >= 12
-    assert np.abs(shifts).max() < 0.1                          # px
+    assert np.abs(shifts).max() < 0.1  # px
     # the negative control: the mean-height plane leaves relief displacement of several pixels
     plane = rectify_object_space(scene.photo, scene.sensor, scene.image, dem=scene.dem, grid=o.georef)
     assert np.abs(_tile_shifts(truth, plane.image, plane.valid & o.valid)).max() > 1.0
@@ -66,8 +66,15 @@ def test_orthophoto_steps_and_files(scene, tmp_path):
     assert t.ground[2] == pytest.approx(float(scene.dem.height(t.ground[0], t.ground[1])))
     assert o.gsd == pytest.approx(0.5 * (1600 - o.dem.height(*o.footprint[:, :2].T).mean()) / 152.14, rel=0.02)
     assert np.isfinite(o.corners_ground).all() and o.depth is not None
-    f = orthophoto(scene.photo, scene.sensor, scene.image, scene.dem, out=tmp_path / "o.tif",
-                   mask_out=tmp_path / "m.tif", epsg=32639)
+    f = orthophoto(
+        scene.photo,
+        scene.sensor,
+        scene.image,
+        scene.dem,
+        out=tmp_path / "o.tif",
+        mask_out=tmp_path / "m.tif",
+        epsg=32639,
+    )
     back = read_geotiff(f.path)
     assert np.array_equal(back.data, o.image) and back.georef.bounds == pytest.approx(o.georef.bounds)
     assert np.array_equal(read_geotiff(tmp_path / "m.tif").data, o.codes)
@@ -79,7 +86,7 @@ def test_dem_heights_on_the_grid_are_the_dem_bilinear_surface():
     h = rng.uniform(100, 200, (40, 50))
     h[20, 30] = np.nan
     dem = DEM(h, x_origin=1000.0, y_origin=5000.0, cell_size=10.0)
-    grid = Georeference(1003.3, 4998.1, 0.7, (300, 560))       # reaches beyond the last cell centre
+    grid = Georeference(1003.3, 4998.1, 0.7, (300, 560))  # reaches beyond the last cell centre
     Z = _DemHeights(dem, grid)(*grid.cell_centres(), 0, 300)
     X, Y = grid.cell_centres()
     ref = dem.height(X[None, :], Y[:, None], outside="mask")
@@ -90,7 +97,7 @@ def test_dem_heights_on_the_grid_are_the_dem_bilinear_surface():
 
 # --------------------------------------------------------------------------- occlusion on a ridge
 
-RIDGE = ridge_dem()                     # crest X = 1000 m at 250 m, steep eastern flank (10 m), ground 100 m
+RIDGE = ridge_dem()  # crest X = 1000 m at 250 m, steep eastern flank (10 m), ground 100 m
 RIDGE_PHOTO = Photo(Camera(0.008, -0.012, 152.14), 0.0, 0.0, 0.0, 700.0, 750.0, 1100.0, name="ridge")
 
 
@@ -117,9 +124,9 @@ def test_hidden_ground_behind_a_ridge_is_masked(ridge_shot):
     truth, X = _hidden_by_hand(o.georef)
     seen = o.codes != 1
     occluded = o.codes == 2
-    assert truth[seen].sum() > 15000                           # a 53 m wide strip behind the crest
+    assert truth[seen].sum() > 15000  # a 53 m wide strip behind the crest
     # exact, except within the tolerance right behind the crest (hidden by less than 1 m)
-    near_crest = (X > 1000) & (X < 1000 + 2 * o.gsd)
+    near_crest = (X > 1000) & (1000 + 2 * o.gsd > X)
     assert np.array_equal(occluded[seen & ~near_crest], truth[seen & ~near_crest])
     # without the test, the hidden strip shows a ghost copy of the ridge's face instead of the ground
     ghost = orthophoto(RIDGE_PHOTO, SENSOR, shot.image, RIDGE, gsd=2.0, occlusion=False)
@@ -135,8 +142,8 @@ def test_hidden_ground_behind_a_ridge_is_masked(ridge_shot):
 
 def test_block_size_threads_and_prepass_do_not_change_the_result(ridge_shot):
     shot, _, _ = ridge_shot
-    area = dict(gsd=1.0, bounds=(900, 300, 1150, 1200))                      # around the crest
-    a = orthophoto(RIDGE_PHOTO, SENSOR, shot.image, RIDGE, **area)             # pre-pass every 2nd cell
+    area = dict(gsd=1.0, bounds=(900, 300, 1150, 1200))  # around the crest
+    a = orthophoto(RIDGE_PHOTO, SENSOR, shot.image, RIDGE, **area)  # pre-pass every 2nd cell
     b = orthophoto(RIDGE_PHOTO, SENSOR, shot.image, RIDGE, prepass=1, block_rows=37, threads=1, **area)
     assert a.counts["occluded"] > 40000
     assert np.array_equal(a.codes, b.codes) and np.array_equal(a.image, b.image)
@@ -156,12 +163,17 @@ def test_depth_map(ridge_shot):
 
 # --------------------------------------------------------------------------- bad input
 
+
 def test_bad_inputs(scene):
     ph, img, dem = scene.photo, scene.image, scene.dem
     with pytest.raises(ImageSizeError):
         orthophoto(ph, Sensor(401, 400, 0.5, name="small"), img, dem)
-    small = DEM(dem.heights[100:200, 100:200], x_origin=dem.x_origin + 1000, y_origin=dem.y_origin - 1000,
-                cell_size=dem.cell_size)
+    small = DEM(
+        dem.heights[100:200, 100:200],
+        x_origin=dem.x_origin + 1000,
+        y_origin=dem.y_origin - 1000,
+        cell_size=dem.cell_size,
+    )
     with pytest.raises(OutsideDemError, match="does not cover the photo's footprint: .* rays along the image edge"):
         orthophoto(ph, scene.sensor, img, small)
     with pytest.raises(BehindCameraError, match="whole DEM .* at or above the camera"):
@@ -173,7 +185,7 @@ def test_bad_inputs(scene):
     with pytest.raises(BehindCameraError, match="sees the horizon"):
         orthophoto(ph.replace(phi=75.0), scene.sensor, img, dem)
     with pytest.raises(MemoryBudgetError, match="the orthophoto .* needs about"):
-        orthophoto(ph, scene.sensor, img, dem, gsd=0.05, max_bytes=10 ** 8)
+        orthophoto(ph, scene.sensor, img, dem, gsd=0.05, max_bytes=10**8)
     # bounds beyond the DEM: those cells have no height, and say so
     o = orthophoto(ph, scene.sensor, img, dem, bounds=(-900, 0, 500, 1000), gsd=10.0)
     assert o.counts["no DEM height"] > 0 and (o.image[o.codes == 3] == 0).all()
@@ -185,7 +197,7 @@ def test_the_scene_project_and_cache(tmp_path, monkeypatch, scene):
     assert project.sensor("1") == SENSOR
     s1 = load_scene("1", project=project)
     assert s1.paths["image"].is_file() and np.array_equal(s1.image, scene.image)
-    s2 = load_scene("1", project=project)                   # from the cache
+    s2 = load_scene("1", project=project)  # from the cache
     assert np.array_equal(s2.image, s1.image) and np.array_equal(s2.texture, s1.texture)
     assert s2.texture_georef == s1.texture_georef
     assert read_dem(data_path("terrain_dem.asc")).shape == scene.dem.shape

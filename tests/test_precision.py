@@ -6,8 +6,13 @@ from photolib.collinearity import collinearity
 from photolib.errors import InputError
 from photolib.intersection import collinearity_intersection
 from photolib.orientation import Camera, Photo
-from photolib.precision import (ErrorEllipsoid, error_ellipsoid, minimal_detectable_blunder,
-                                normal_case_precision, prior_covariance)
+from photolib.precision import (
+    ErrorEllipsoid,
+    error_ellipsoid,
+    minimal_detectable_blunder,
+    normal_case_precision,
+    prior_covariance,
+)
 from photolib.rotation import rotation_matrix
 
 CAM = Camera(0.0, 0.0, 152.0)
@@ -26,6 +31,7 @@ def _vertical_pair(B, H=1400.0, Z=100.0):
 
 
 # ----------------------------------------------------------------------------- error ellipsoid
+
 
 def test_diagonal_covariance_axes_and_directions():
     e = error_ellipsoid(np.diag([0.02, 0.05, 0.01]) ** 2)
@@ -46,7 +52,7 @@ def test_rotated_covariance_recovers_known_axes():
         assert abs(e.directions[:, col] @ R[:, k]) == pytest.approx(1.0, abs=1e-12)
     D = e.directions
     assert np.allclose(D.T @ D, np.eye(3), atol=1e-12)
-    assert np.allclose(D @ np.diag(e.axes ** 2) @ D.T, C, atol=1e-15)
+    assert np.allclose(D @ np.diag(e.axes**2) @ D.T, C, atol=1e-15)
     # sign convention: the largest component of each direction is positive
     assert np.all(D[np.argmax(np.abs(D), axis=0), range(3)] > 0)
     assert e.major_inclination == pytest.approx(np.degrees(np.arcsin(abs(R[2, 1]))))
@@ -76,7 +82,7 @@ def test_probability_scaling_and_coverage():
     rng = np.random.default_rng(1)
     x = rng.multivariate_normal(np.zeros(3), C, size=20000)
     assert e95.contains(x).mean() == pytest.approx(0.95, abs=0.006)
-    assert std.contains(x).mean() == pytest.approx(chi2.cdf(1.0, 3), abs=0.01)   # 0.199
+    assert std.contains(x).mean() == pytest.approx(chi2.cdf(1.0, 3), abs=0.01)  # 0.199
     # with a centre
     c = np.array([100.0, 200.0, 50.0])
     assert np.array_equal(e95.contains(x + c, centre=c), e95.contains(x))
@@ -98,18 +104,21 @@ def test_surface_and_outline_lie_on_the_ellipsoid():
     assert dense[:, 0].max() == pytest.approx(e.sigma[0], rel=1e-3)
 
 
-@pytest.mark.parametrize("bad, match", [
-    (np.eye(2), "shape"),
-    (np.ones(3), "shape"),
-    (np.ones((3, 4)), "shape"),
-    ("abc", "numeric"),
-    (np.diag([1.0, np.nan, 1.0]), "NaN"),
-    (np.array([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), "not symmetric"),
-    (np.diag([1.0, -1e-4, 1.0]), "not positive definite"),
-    (np.diag([1.0, 0.0, 1.0]), "not positive definite"),
-    (np.zeros((3, 3)), "not positive definite"),
-    (np.ones((3, 3)), "not positive definite"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (np.eye(2), "shape"),
+        (np.ones(3), "shape"),
+        (np.ones((3, 4)), "shape"),
+        ("abc", "numeric"),
+        (np.diag([1.0, np.nan, 1.0]), "NaN"),
+        (np.array([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), "not symmetric"),
+        (np.diag([1.0, -1e-4, 1.0]), "not positive definite"),
+        (np.diag([1.0, 0.0, 1.0]), "not positive definite"),
+        (np.zeros((3, 3)), "not positive definite"),
+        (np.ones((3, 3)), "not positive definite"),
+    ],
+)
 def test_bad_covariances_raise(bad, match):
     with pytest.raises(InputError, match=match):
         error_ellipsoid(bad)
@@ -146,6 +155,7 @@ def test_bad_plot_arguments_raise():
 
 
 # ----------------------------------------------------------------------------- normal case
+
 
 @pytest.mark.parametrize("ratio", [0.2, 0.6, 1.1])
 def test_normal_case_equals_collinearity_intersection(ratio):
@@ -187,12 +197,21 @@ def test_normal_case_values_and_options():
     assert isinstance(nc.sigma_Z, float)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(H=0.0), "flying height"), (dict(H=-100.0), "flying height"), (dict(B=0.0), "air base"),
-    (dict(B=-5.0), "air base"), (dict(f=0.0), "focal length"), (dict(f=-152.0), "focal length"),
-    (dict(sigma_image=-0.001), "sigma_image"), (dict(H=np.nan), "flying height"), (dict(B="far"), "air base"),
-    (dict(B=[500.0, -1.0]), "air base"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(H=0.0), "flying height"),
+        (dict(H=-100.0), "flying height"),
+        (dict(B=0.0), "air base"),
+        (dict(B=-5.0), "air base"),
+        (dict(f=0.0), "focal length"),
+        (dict(f=-152.0), "focal length"),
+        (dict(sigma_image=-0.001), "sigma_image"),
+        (dict(H=np.nan), "flying height"),
+        (dict(B="far"), "air base"),
+        (dict(B=[500.0, -1.0]), "air base"),
+    ],
+)
 def test_normal_case_bad_input_raises(kwargs, match):
     args = dict(H=1500.0, B=900.0, f=152.0, sigma_image=0.005)
     args.update(kwargs)
@@ -202,11 +221,12 @@ def test_normal_case_bad_input_raises(kwargs, match):
 
 # ----------------------------------------------------------------------------- reliability
 
+
 def test_prior_covariance_and_bad_result():
     pair = _vertical_pair(800.0)
     xy = np.stack([collinearity(p, [400.0, 100.0, 100.0]) for p in pair])
     res = collinearity_intersection(pair, xy, sigma0_prior=0.004)
-    assert np.allclose(prior_covariance(res), 0.004 ** 2 * res.cofactor)
+    assert np.allclose(prior_covariance(res), 0.004**2 * res.cofactor)
     with pytest.raises(InputError):
         prior_covariance(np.eye(3))
     with pytest.raises(InputError):
@@ -219,8 +239,10 @@ def test_prior_covariance_and_bad_result():
 
 
 def test_minimal_detectable_blunder_is_detected_with_the_stated_power():
-    photos = [Photo(CAM, 0, 0, 0, x0, y0, 1500.0, name=n)
-              for n, (x0, y0) in zip("abc", [(0.0, 0.0), (800.0, 0.0), (400.0, 900.0)])]
+    photos = [
+        Photo(CAM, 0, 0, 0, x0, y0, 1500.0, name=n)
+        for n, (x0, y0) in zip("abc", [(0.0, 0.0), (800.0, 0.0), (400.0, 900.0)])
+    ]
     point = np.array([420.0, 480.0, 80.0])
     xy = np.stack([collinearity(p, point) for p in photos])
     exact = collinearity_intersection(photos, xy, sigma0_prior=0.005)
@@ -228,7 +250,7 @@ def test_minimal_detectable_blunder_is_detected_with_the_stated_power():
     rn = exact.redundancy_numbers[0]
     assert np.allclose(mdb, (3.2905 + 0.8416) * 0.005 / np.sqrt(rn), rtol=1e-4)
     rng = np.random.default_rng(3)
-    k = 5                                           # y of photo c
+    k = 5  # y of photo c
     noisy = xy + rng.normal(0.0, 0.005, (3000, 3, 2))
     noisy[:, 2, 1] += mdb[k]
     res = collinearity_intersection(photos, noisy, sigma0_prior=0.005, history=False)

@@ -4,8 +4,17 @@ import tifffile
 
 from photolib.dem import read_geotiff_dem
 from photolib.errors import ImageFileError, InputError, MemoryBudgetError, RasterFormatError
-from photolib.raster import (Georeference, check_memory, epsg_from_crs, read_geotiff, read_image, read_world_file,
-                             world_file_path, write_geotiff, write_image)
+from photolib.raster import (
+    Georeference,
+    check_memory,
+    epsg_from_crs,
+    read_geotiff,
+    read_image,
+    read_world_file,
+    world_file_path,
+    write_geotiff,
+    write_image,
+)
 
 GEO = Georeference(x_origin=500_000.25, y_origin=4_100_000.75, cell_size=0.5, shape=(300, 517), epsg=32639)
 
@@ -32,8 +41,9 @@ def _tags(path):
         return {t.code: t.value for t in page.tags}, page
 
 
-@pytest.mark.parametrize("dtype, bands, nodata", [(np.uint8, 1, 0), (np.uint16, 1, 65535), (np.uint8, 3, 0),
-                                                  (np.float32, 1, -9999.0)])
+@pytest.mark.parametrize(
+    "dtype, bands, nodata", [(np.uint8, 1, 0), (np.uint16, 1, 65535), (np.uint8, 3, 0), (np.float32, 1, -9999.0)]
+)
 def test_geotiff_tags_read_back(tmp_path, dtype, bands, nodata):
     rng = np.random.default_rng(0)
     shape = GEO.shape + ((bands,) if bands > 1 else ())
@@ -41,13 +51,13 @@ def test_geotiff_tags_read_back(tmp_path, dtype, bands, nodata):
     path = write_geotiff(tmp_path / "o.tif", data, GEO, nodata=nodata)
     tags, page = _tags(path)
     # the raw tags, as any GeoTIFF reader sees them
-    assert tags[33550] == (0.5, 0.5, 0.0)                                   # ModelPixelScaleTag
-    assert tags[33922] == (0.0, 0.0, 0.0, 500_000.0, 4_100_001.0, 0.0)       # raster (0,0) = UL corner
+    assert tags[33550] == (0.5, 0.5, 0.0)  # ModelPixelScaleTag
+    assert tags[33922] == (0.0, 0.0, 0.0, 500_000.0, 4_100_001.0, 0.0)  # raster (0,0) = UL corner
     keys = tags[34735]
     assert keys[:4] == (1, 1, 0, len(keys) // 4 - 1)
     entries = {keys[i]: keys[i + 3] for i in range(4, len(keys), 4)}
-    assert entries == {1024: 1, 1025: 1, 3072: 32639, 3076: 9001}          # projected, PixelIsArea, EPSG, metre
-    assert float(tags[42113].strip("\x00")) == nodata                       # GDAL_NODATA
+    assert entries == {1024: 1, 1025: 1, 3072: 32639, 3076: 9001}  # projected, PixelIsArea, EPSG, metre
+    assert float(tags[42113].strip("\x00")) == nodata  # GDAL_NODATA
     assert tags[259] == 8 and page.is_tiled and (page.tilewidth, page.tilelength) == (256, 256)  # deflate, tiled
     back = read_geotiff(path)
     assert back.georef == GEO and back.nodata == nodata
@@ -64,8 +74,8 @@ def test_world_file_by_hand(tmp_path):
         # world file: the centre of pixel (row, col)
         X, Y = A * col + B * row + C, D * col + E * row + F
         # GeoTIFF PixelIsArea: raster position (col + 0.5, row + 0.5) is that centre
-        assert (X, Y) == pytest.approx((tie[3] + (col + 0.5) * scale[0], tie[4] - (row + 0.5) * scale[1]), abs=1e-6)
-        assert (X, Y) == pytest.approx(GEO.xy_of(row, col), abs=1e-6)
+        assert pytest.approx((tie[3] + (col + 0.5) * scale[0], tie[4] - (row + 0.5) * scale[1]), abs=1e-6) == (X, Y)
+        assert pytest.approx(GEO.xy_of(row, col), abs=1e-6) == (X, Y)
     # photolib.dem's own GeoTIFF reader (written independently) agrees on the cell centres
     dem = read_geotiff_dem(path)
     assert (dem.x_origin, dem.y_origin, dem.cell_size, dem.epsg) == (C, F, A, 32639)
@@ -83,7 +93,7 @@ def test_independent_reader_rasterio(tmp_path):
 def test_row_blocks_stream_into_tiles(tmp_path):
     g = Georeference(0.5, 99.5, 1.0, (300, 270))
     data = np.random.default_rng(1).integers(0, 255, (300, 270, 3), dtype=np.uint8)
-    blocks = (data[s:s + n] for s, n in zip([0, 7, 100, 201], [7, 93, 101, 99]))
+    blocks = (data[s : s + n] for s, n in zip([0, 7, 100, 201], [7, 93, 101, 99]))
     a = write_geotiff(tmp_path / "a.tif", blocks, g, nodata=0, dtype=np.uint8, bands=3)
     b = write_geotiff(tmp_path / "b.tif", data, g, nodata=0)
     assert np.array_equal(read_geotiff(a).data, data) and a.read_bytes() == b.read_bytes()
@@ -118,8 +128,11 @@ def test_read_errors(tmp_path):
 @pytest.mark.parametrize("suffix", [".png", ".tif"])
 def test_images_round_trip(tmp_path, suffix):
     rng = np.random.default_rng(2)
-    for a in (rng.integers(0, 255, (30, 40), dtype=np.uint8), rng.integers(0, 255, (30, 40, 3), dtype=np.uint8),
-              rng.integers(0, 65535, (30, 40), dtype=np.uint16)):
+    for a in (
+        rng.integers(0, 255, (30, 40), dtype=np.uint8),
+        rng.integers(0, 255, (30, 40, 3), dtype=np.uint8),
+        rng.integers(0, 65535, (30, 40), dtype=np.uint16),
+    ):
         write_image(tmp_path / f"i{suffix}", a)
         b = read_image(tmp_path / f"i{suffix}")
         assert b.dtype == a.dtype and np.array_equal(a, b)

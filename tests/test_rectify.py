@@ -7,20 +7,29 @@ from photolib.dem import DEM
 from photolib.errors import BehindCameraError, ImageSizeError, InputError, MemoryBudgetError
 from photolib.orientation import Camera, Photo
 from photolib.raster import Georeference, read_geotiff
-from photolib.rectify import (collinearity_grid, image_footprint, nominal_gsd, rectification_homography,
-                              rectify_image_space, rectify_object_space, resample)
+from photolib.rectify import (
+    collinearity_grid,
+    image_footprint,
+    nominal_gsd,
+    rectification_homography,
+    rectify_image_space,
+    rectify_object_space,
+    resample,
+)
 from photolib.scene import ground_texture, synthetic_photo
 from photolib.sensor import Sensor
 
 CAM = Camera(0.008, -0.012, 152.14, name="cam")
 SENSOR = Sensor(400, 400, 0.5, name="cam")
 Z_FLAT = 160.0
-FLAT = DEM.from_function(lambda X, Y: 0 * X + Z_FLAT, x_origin=-1000.0, y_origin=3000.0, cell_size=20.0,
-                         shape=(201, 201))
+FLAT = DEM.from_function(
+    lambda X, Y: 0 * X + Z_FLAT, x_origin=-1000.0, y_origin=3000.0, cell_size=20.0, shape=(201, 201)
+)
 TILTED = Photo(CAM, 3.0, -4.0, 25.0, 1000.0, 1000.0, 1600.0, name="tilted")
 
 
 # --------------------------------------------------------------------------- formulas
+
 
 def test_homography_is_the_vertical_photo():
     rng = np.random.default_rng(0)
@@ -50,7 +59,7 @@ def test_grid_collinearity_matches_collinearity():
     x, y = collinearity_grid(TILTED, X, Y, Z)
     assert x.dtype == np.float32
     ref = collinearity(TILTED, np.stack(np.broadcast_arrays(X[None, :], Y[:, None], Z), axis=-1))
-    assert np.abs(x - ref[..., 0]).max() < 5e-5 and np.abs(y - ref[..., 1]).max() < 5e-5   # mm: 1e-4 px here
+    assert np.abs(x - ref[..., 0]).max() < 5e-5 and np.abs(y - ref[..., 1]).max() < 5e-5  # mm: 1e-4 px here
 
 
 def test_resampling_kernels():
@@ -58,14 +67,14 @@ def test_resampling_kernels():
     ramp = (3.0 * rr - 2.0 * cc + 100).astype(np.float32)
     rng = np.random.default_rng(2)
     r, c = rng.uniform(2, 27, 500), rng.uniform(2, 37, 500)
-    for method in ("bilinear", "bicubic"):   # both reproduce a plane exactly
+    for method in ("bilinear", "bicubic"):  # both reproduce a plane exactly
         v, ok = resample(ramp, r, c, method)
         assert ok.all() and np.allclose(v, 3 * r - 2 * c + 100, atol=1e-3)
-    quad = (0.05 * (rr - 10) ** 2 + 0.02 * cc ** 2).astype(np.float32)
-    v, _ = resample(quad, r, c, "bicubic")   # Keys (a = -1/2) is exact for quadratics, bilinear is not
-    assert np.allclose(v, 0.05 * (r - 10) ** 2 + 0.02 * c ** 2, atol=1e-3)
+    quad = (0.05 * (rr - 10) ** 2 + 0.02 * cc**2).astype(np.float32)
+    v, _ = resample(quad, r, c, "bicubic")  # Keys (a = -1/2) is exact for quadratics, bilinear is not
+    assert np.allclose(v, 0.05 * (r - 10) ** 2 + 0.02 * c**2, atol=1e-3)
     v, _ = resample(quad, r, c, "bilinear")
-    assert np.abs(v - (0.05 * (r - 10) ** 2 + 0.02 * c ** 2)).max() > 0.005
+    assert np.abs(v - (0.05 * (r - 10) ** 2 + 0.02 * c**2)).max() > 0.005
     # the DEM's bicubic (the same Keys kernel, written independently in photolib.dem)
     noise = rng.normal(0, 10, (30, 40))
     dem = DEM(noise, x_origin=0.0, y_origin=29.0, cell_size=1.0)
@@ -84,7 +93,7 @@ def test_resampling_respects_invalid_source_pixels():
     r = np.array([5.0, 4.5, 4.0, 5.0, 3.2])
     c = np.array([6.0, 4.5, 5.0, 7.5, 3.2])
     _, ok = resample(img, r, c, "bilinear", invalid=invalid)
-    assert ok.tolist() == [True, False, True, True, True]    # only a non-zero weight on (5, 5) spoils a value
+    assert ok.tolist() == [True, False, True, True, True]  # only a non-zero weight on (5, 5) spoils a value
     _, ok = resample(img, r, c, "bicubic", invalid=invalid)
     # Keys weights vanish at whole-pixel offsets; at (3.2, 3.2) the 4 x 4 stencil reaches (5, 5)
     assert ok.tolist() == [True, False, True, True, False]
@@ -93,6 +102,7 @@ def test_resampling_respects_invalid_source_pixels():
 
 
 # --------------------------------------------------------------------------- scenes on flat ground
+
 
 def _grid_texture(georef):
     """White ground with dark lines every 100 m along X and Y (Gaussian profile, sigma 4 m)."""
@@ -112,13 +122,13 @@ def tilted_grid_photo():
 
 def test_nadir_photo_over_flat_ground_maps_to_itself():
     cam = Camera(0.0, 0.0, 152.14)
-    Z0 = Z_FLAT + 5.0 * 152.14 / 0.5                       # GSD exactly 5 m
+    Z0 = Z_FLAT + 5.0 * 152.14 / 0.5  # GSD exactly 5 m
     nadir = Photo(cam, 0, 0, 0, 1000.0, 1000.0, Z0)
     tex_ref = Georeference.from_bounds(-50, -50, 2050, 2050, 5.0)
     tex = ground_texture(tex_ref, detail=10.0)
     img = synthetic_photo(nadir, SENSOR, FLAT, tex, tex_ref).image
-    tex = tex[10:-10, 10:-10]                              # the 2000 m x 2000 m under the photo
-    assert np.abs(img.astype(int) - tex).max() <= 1        # the photo is the texture, pixel for pixel
+    tex = tex[10:-10, 10:-10]  # the 2000 m x 2000 m under the photo
+    assert np.abs(img.astype(int) - tex).max() <= 1  # the photo is the texture, pixel for pixel
     for method in ("nearest", "bilinear", "bicubic"):
         r = rectify_object_space(nadir, SENSOR, img, height=Z_FLAT, resampling=method)
         assert r.gsd == pytest.approx(5.0) and r.georef.bounds == pytest.approx((0, 0, 2000, 2000))
@@ -133,7 +143,7 @@ def _centroids(image, centres, axis, half=4):
     out = []
     for k in centres:
         lo = int(round(k)) - half
-        win = a[:, lo:lo + 2 * half + 1].astype(float)
+        win = a[:, lo : lo + 2 * half + 1].astype(float)
         w = np.clip(220.0 - win, 0, None)
         out.append((w * np.arange(lo, lo + 2 * half + 1)).sum(axis=1) / w.sum(axis=1))
     return np.array(out)
@@ -156,24 +166,28 @@ def test_image_space_rectification_makes_a_flat_grid_straight_and_square(tilted_
     dev = []
     for k, c in zip(col_of_x, _centroids(v.image, col_of_x, 1)):
         sel = keep_r & inside[:, int(round(k))]
-        dev.append(c[sel] - k)                         # an X = const line: one column, all the way down
+        dev.append(c[sel] - k)  # an X = const line: one column, all the way down
     for k, r in zip(row_of_y, _centroids(v.image, row_of_y, 0)):
         sel = keep_c & inside[int(round(k)), :]
-        dev.append(r[sel] - k)                         # a Y = const line: one row
+        dev.append(r[sel] - k)  # a Y = const line: one row
     dev = np.concatenate(dev)
     assert dev.size > 3000
-    assert np.abs(dev).max() < 0.15 and np.abs(dev.mean()) < 0.02      # px: straight, parallel, equally spaced
+    assert np.abs(dev).max() < 0.15 and np.abs(dev.mean()) < 0.02  # px: straight, parallel, equally spaced
 
     # without rectification, no similarity transformation puts the grid nodes where the tilted photo has them
     X, Y = np.meshgrid(np.arange(500.0, 1600, 100), np.arange(500.0, 1600, 100))
     nodes = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, Z_FLAT)])
     pix = np.column_stack(SENSOR.photo_to_pixel(*collinearity(TILTED, nodes).T))
     one, zero = np.ones(len(nodes)), np.zeros(len(nodes))
-    design = np.vstack([np.column_stack([nodes[:, 0], -nodes[:, 1], one, zero]),     # row = a X - b Y + t1
-                        np.column_stack([nodes[:, 1], nodes[:, 0], zero, one])])     # col = b X + a Y + t2
+    design = np.vstack(
+        [
+            np.column_stack([nodes[:, 0], -nodes[:, 1], one, zero]),  # row = a X - b Y + t1
+            np.column_stack([nodes[:, 1], nodes[:, 0], zero, one]),
+        ]
+    )  # col = b X + a Y + t2
     obs = np.concatenate([pix[:, 0], pix[:, 1]])
     sol, *_ = np.linalg.lstsq(design, obs, rcond=None)
-    assert np.abs(design @ sol - obs).max() > 2.0                                   # tilt displacement, px
+    assert np.abs(design @ sol - obs).max() > 2.0  # tilt displacement, px
 
 
 def test_image_space_and_object_space_agree_on_flat_ground(tilted_grid_photo):
@@ -187,7 +201,7 @@ def test_image_space_and_object_space_agree_on_flat_ground(tilted_grid_photo):
 def test_object_space_steps_for_the_notebook(tilted_grid_photo, tmp_path):
     r = rectify_object_space(TILTED, SENSOR, tilted_grid_photo, dem=FLAT)
     assert r.height == Z_FLAT and r.gsd == pytest.approx(nominal_gsd(TILTED, SENSOR, Z_FLAT))
-    xmin, ymin, xmax, ymax = r.georef.bounds     # step 2: the extent covers the corners on the plane
+    xmin, ymin, xmax, ymax = r.georef.bounds  # step 2: the extent covers the corners on the plane
     c = r.corners_ground
     assert xmin <= c[:, 0].min() < xmin + r.gsd and xmax - r.gsd < c[:, 0].max() <= xmax
     assert ymin <= c[:, 1].min() < ymin + r.gsd and ymax - r.gsd < c[:, 1].max() <= ymax
@@ -199,8 +213,16 @@ def test_object_space_steps_for_the_notebook(tilted_grid_photo, tmp_path):
     assert np.allclose(SENSOR.pixel_to_photo(*t.pixel), t.image_xy)
     assert "photo x =" in str(t) and "valid" in r.summary()
     # streamed to a GeoTIFF block by block: the same cells
-    f = rectify_object_space(TILTED, SENSOR, tilted_grid_photo, dem=FLAT, out=tmp_path / "r.tif",
-                             mask_out=tmp_path / "m.tif", block_rows=7, epsg=32639)
+    f = rectify_object_space(
+        TILTED,
+        SENSOR,
+        tilted_grid_photo,
+        dem=FLAT,
+        out=tmp_path / "r.tif",
+        mask_out=tmp_path / "m.tif",
+        block_rows=7,
+        epsg=32639,
+    )
     assert f.image is None and f.counts == r.counts
     back = read_geotiff(f.path)
     assert np.array_equal(back.data, r.image) and back.georef.bounds == pytest.approx(r.georef.bounds)
@@ -240,9 +262,9 @@ def test_bad_inputs(tilted_grid_photo):
     with pytest.raises(InputError, match="nodata 300"):
         rectify_object_space(TILTED, SENSOR, img, height=Z_FLAT, nodata=300)
     with pytest.raises(MemoryBudgetError, match="write it to a GeoTIFF"):
-        rectify_object_space(TILTED, SENSOR, img, height=Z_FLAT, gsd=0.01, max_bytes=10 ** 8)
+        rectify_object_space(TILTED, SENSOR, img, height=Z_FLAT, gsd=0.01, max_bytes=10**8)
     # an explicit area works even when the photo sees the horizon
     oblique = TILTED.replace(omega=60.0)
-    X, Y, _ = inverse_collinearity(oblique, [0.0, 0.0], Z_FLAT)         # where the optical axis meets the plane
+    X, Y, _ = inverse_collinearity(oblique, [0.0, 0.0], Z_FLAT)  # where the optical axis meets the plane
     r = rectify_object_space(oblique, SENSOR, img, height=Z_FLAT, gsd=10.0, bounds=(X - 500, Y - 500, X + 500, Y + 500))
     assert r.counts["valid"] > 0 and np.isnan(r.corners_ground).all()

@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference import rotation_closed_form
 
 from photolib.errors import InputError
 from photolib.rotation import R1, R2, R3, angles_from_matrix, rotation_matrix
-from reference import rotation_closed_form
 
 # The slides' printed matrices (lecture 5, Examples 1 and 2), 4 decimals.
 M1_SLIDE = [[0.9930, 0.1080, -0.0483], [-0.1061, 0.9935, 0.0403], [0.0523, -0.0349, 0.9980]]

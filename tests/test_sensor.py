@@ -38,7 +38,7 @@ def test_image_centre_is_the_fiducial_centre():
 @given(st.integers(1, 5000), st.integers(1, 5000), st.floats(0.001, 0.9), st.floats(0, 1), st.floats(0, 1))
 def test_both_ways(W, H, p, fr, fc):
     s = Sensor(W, H, p)
-    row, col = fr * H - 0.5, fc * W - 0.5            # anywhere in the image area
+    row, col = fr * H - 0.5, fc * W - 0.5  # anywhere in the image area
     x, y = s.pixel_to_photo(row, col)
     assert abs(x) <= W * p / 2 + 1e-9 and abs(y) <= H * p / 2 + 1e-9
     back = s.photo_to_pixel(x, y)
@@ -67,11 +67,12 @@ def test_fiducial_transformation_recovers_a_scan():
     rng = np.random.default_rng(3)
     # a scan at 21 um with a small rotation and affinity, fiducial centre at pixel (5020, 4980)
     a = np.array([[0.021, 0.0003], [0.0002, -0.0209]])
-    calibrated = np.array([[-106, 106], [106, 106], [106, -106], [-106, -106],
-                           [0, 112], [112, 0], [0, -112], [-112, 0]], dtype=float)
-    centre = np.array([4980.0, 5020.0])            # (col, row)
+    calibrated = np.array(
+        [[-106, 106], [106, 106], [106, -106], [-106, -106], [0, 112], [112, 0], [0, -112], [-112, 0]], dtype=float
+    )
+    centre = np.array([4980.0, 5020.0])  # (col, row)
     colrow = np.linalg.solve(a, calibrated.T).T + centre
-    pixel = colrow[:, ::-1] + rng.normal(0, 0.3, colrow.shape)   # measured (row, col), 0.3 px noise
+    pixel = colrow[:, ::-1] + rng.normal(0, 0.3, colrow.shape)  # measured (row, col), 0.3 px noise
     ft = fiducial_transformation(pixel, calibrated)
     assert ft.sigma0 == pytest.approx(0.3 * 0.021, rel=0.6)
     assert np.abs(ft.residuals).max() < 4 * 0.3 * 0.021
@@ -92,14 +93,17 @@ def test_three_fiducials_are_exact_and_bad_sets_fail():
         fiducial_transformation([[0, 0], [1, 1], [2, 2]], [[0, 0], [1, 1], [2, 2]])
 
 
-@pytest.mark.parametrize("args, message", [
-    ((0, 10, 0.01), "width_px must be a positive whole number"),
-    ((10.5, 10, 0.01), "width_px must be a positive whole number"),
-    ((10, True, 0.01), "height_px must be a positive whole number"),
-    ((10, 10, -0.01), "pixel_size must be a positive number of millimetres"),
-    ((10, 10, 12.0), "implausibly large: give it in mm"),
-    ((10, 10, "a"), "pixel_size must be a number"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((0, 10, 0.01), "width_px must be a positive whole number"),
+        ((10.5, 10, 0.01), "width_px must be a positive whole number"),
+        ((10, True, 0.01), "height_px must be a positive whole number"),
+        ((10, 10, -0.01), "pixel_size must be a positive number of millimetres"),
+        ((10, 10, 12.0), "implausibly large: give it in mm"),
+        ((10, 10, "a"), "pixel_size must be a number"),
+    ],
+)
 def test_bad_sensor_values(args, message):
     with pytest.raises(InputError, match=message):
         Sensor(*args)
@@ -133,7 +137,7 @@ def test_project_sensor_errors_name_the_key():
     with pytest.raises(ProjectFileError, match="camera 'cam' of photo '1' has no \"sensor\" entry"):
         p.sensor("1")
     p = parse_project(_lecture(width_px=100, height_px=100))
-    assert p.sensors == {}   # the intersection tools still work with a broken sensor entry
+    assert p.sensors == {}  # the intersection tools still work with a broken sensor entry
     with pytest.raises(ProjectFileError, match=r'cameras\["cam"\].sensor: missing required key \'pixel_size\''):
         p.sensor("1")
     p = parse_project(_lecture(width_px=100, height_px=100, pixel_size=-1))
@@ -142,13 +146,19 @@ def test_project_sensor_errors_name_the_key():
 
 
 def test_project_fiducials():
-    marks = [{"row": 0, "col": 0, "x": -110, "y": 110}, {"row": 0, "col": 1000, "x": 110, "y": 110},
-             {"row": 1000, "col": 1000, "x": 110, "y": -110}, {"row": 1000, "col": 0, "x": -110, "y": -110}]
+    marks = [
+        {"row": 0, "col": 0, "x": -110, "y": 110},
+        {"row": 0, "col": 1000, "x": 110, "y": 110},
+        {"row": 1000, "col": 1000, "x": 110, "y": -110},
+        {"row": 1000, "col": 0, "x": -110, "y": -110},
+    ]
     p = parse_project(_lecture(width_px=1001, height_px=1001, pixel_size=0.22, fiducials=marks))
     s = p.sensor("1")
     assert s.fiducials is not None and s.pixel_to_photo(500.0, 500.0) == pytest.approx((0.0, 0.0))
     with pytest.raises(ProjectFileError, match="fiducials: the affine fiducial transformation has 6 parameters"):
         sensor_from_dict({"width_px": 5, "height_px": 5, "pixel_size": 0.1, "fiducials": marks[:2]}, name="c")
     with pytest.raises(ProjectFileError, match=r"fiducials\[1\]: missing key 'y'"):
-        sensor_from_dict({"width_px": 5, "height_px": 5, "pixel_size": 0.1,
-                          "fiducials": [marks[0], {"row": 1, "col": 2, "x": 3}]}, name="c")
+        sensor_from_dict(
+            {"width_px": 5, "height_px": 5, "pixel_size": 0.1, "fiducials": [marks[0], {"row": 1, "col": 2, "x": 3}]},
+            name="c",
+        )
