@@ -27,10 +27,10 @@ import time
 import numpy as np
 
 from photolib.collinearity import collinearity, image_ray
-from photolib.datasets import data_path, load_lecture5
 from photolib.dem import read_dem, write_geotiff_dem
 from photolib.monoplot import lecture_convergence_factor, monoplot_lecture, monoplot_robust
 from photolib.orientation import Photo
+from photolib.workbook.datasets import data_path, load_lecture5
 
 #: Sizes of ``benchmarks/run_all.py --quick`` (a smoke run, not a measurement).
 QUICK = dict(points=20_000, repeat=1, ws_points=100, grid=11)

@@ -4,7 +4,7 @@
 
 The photo is the synthetic scene's 23 cm frame (``data/scene.json``, photo "1-4k": the
 lecture's photo 1 with 4000 x 4000 pixels of 57.5 um, rendered over the course terrain by
-``photolib.scene.load_scene``; the first run renders it into the cache, about a minute).
+``photolib.workbook.scene.load_scene``; the first run renders it into the cache, about a minute).
 Each case runs in a fresh interpreter: it reads the photo and the DEM, then times
 ``photolib.ortho.orthophoto`` (bilinear, occlusion masking on, streamed into a tiled,
 deflate-compressed GeoTIFF + world file in a temporary folder) and reports
@@ -46,15 +46,15 @@ def _rss_now():
 
 
 def _ridge_inputs():
-    """The worst case: a 150 m wall on flat ground seen from beside it (photolib.scene.ridge_dem).
+    """The worst case: a 150 m wall on flat ground seen from beside it (photolib.workbook.scene.ridge_dem).
 
     The photo's pixels are the scene texture laid on the image grid, not a rendering:
     the orthophoto's work does not depend on them (only the file size does a little).
     """
     from photolib.orientation import Camera, Photo
     from photolib.raster import Georeference
-    from photolib.scene import ground_texture, ridge_dem
     from photolib.sensor import Sensor
+    from photolib.workbook.scene import ground_texture, ridge_dem
 
     photo = Photo(Camera(0.008, -0.012, 152.14), 0.0, 0.0, 0.0, 700.0, 750.0, 1100.0, name="ridge")
     sensor = Sensor(4000, 4000, 0.05, name="frame")
@@ -63,11 +63,11 @@ def _ridge_inputs():
 
 
 def _scene_inputs(photo_id):
-    from photolib.datasets import data_path
     from photolib.dem import read_dem
     from photolib.io import load_project
     from photolib.raster import read_image
-    from photolib.scene import load_scene
+    from photolib.workbook.datasets import data_path
+    from photolib.workbook.scene import load_scene
 
     project = load_project(data_path("scene.json"))
     scene = load_scene(photo_id, project=project)  # renders into the cache on the first run
@@ -152,7 +152,7 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=1, ridge=True):
     lines += [
         "",
         'Occlusion masking on and off at the nominal GSD; "ridge" is the worst case, a 150 m wall on '
-        "flat ground seen from beside it (photolib.scene.ridge_dem, 4000 x 4000 px of 50 um).",
+        "flat ground seen from beside it (photolib.workbook.scene.ridge_dem, 4000 x 4000 px of 50 um).",
         "",
         "| photo | occlusion masking | output | time | MP/s | peak RSS | hidden | cells tested exactly |",
         "|---|---|---|---|---|---|---|---|",

@@ -3,7 +3,7 @@
     python benchmarks/bench_orthority.py [--sizes 5 20 50 100] [--photo 1-4k] [--repeat 5] [--ridge-px 1000] [--quick]
 
 The photo is the synthetic scene's 23 cm frame (``data/scene.json``, photo "1-4k": 4000 x 4000
-pixels of 57.5 um, rendered over the course terrain by ``photolib.scene.load_scene``; the first
+pixels of 57.5 um, rendered over the course terrain by ``photolib.workbook.scene.load_scene``; the first
 run renders it into ``$PHOTOLIB_CACHE``, about a minute).  The DEM is ``data/terrain_dem.tif``,
 written again with an EPSG code (orthority needs a CRS; the local ground system is labelled
 EPSG:32639, which only names it -- both tools work in its metres, nothing is transformed).
@@ -37,7 +37,7 @@ process's peak memory (VmHWM).  photolib and orthority alternate, so drift on th
 machine affects both; the ratio is the median of the per-pair ratios.  The agreement is measured
 on the outputs where both are valid.  Finally the occlusion behaviour: photolib masks ground
 the camera cannot see, orthority (0.7.0 has no occlusion option) fills it with whatever is in
-front of it -- shown on a rendered photo of ``photolib.scene.ridge_dem``, a 150 m wall.
+front of it -- shown on a rendered photo of ``photolib.workbook.scene.ridge_dem``, a 150 m wall.
 """
 
 import argparse
@@ -99,11 +99,11 @@ def _peak():
 
 def photolib_case(spec):
     """One photolib orthophoto, end to end: read the photo and the DEM, write the GeoTIFF."""
-    from photolib.datasets import data_path
     from photolib.dem import read_dem
     from photolib.io import load_project
     from photolib.ortho import orthophoto
     from photolib.raster import Georeference, read_image
+    from photolib.workbook.datasets import data_path
 
     project = load_project(data_path("scene.json"))
     photo, sensor = project.photos[spec["photo"]], project.sensor(spec["photo"])
@@ -340,8 +340,8 @@ def ridge_case(n_px, folder):
     from photolib.ortho import orthophoto
     from photolib.raster import Georeference, write_image
     from photolib.rectify import nominal_gsd
-    from photolib.scene import ridge_dem, synthetic_photo, texture_for_photo
     from photolib.sensor import Sensor
+    from photolib.workbook.scene import ridge_dem, synthetic_photo, texture_for_photo
 
     photo = Photo(
         Camera(0.008, -0.012, 152.14),
@@ -425,12 +425,12 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
     """Verify the mapping, then time both tools per output size (fresh interpreters); return Markdown."""
     import cv2
 
-    from photolib.datasets import data_path
     from photolib.dem import read_dem, write_geotiff_dem
     from photolib.io import load_project
     from photolib.raster import Georeference
     from photolib.rectify import nominal_gsd
-    from photolib.scene import load_scene
+    from photolib.workbook.datasets import data_path
+    from photolib.workbook.scene import load_scene
 
     project = load_project(data_path("scene.json"))
     ph, sensor = project.photos[photo], project.sensor(photo)
@@ -599,8 +599,8 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
         hx = f"X {rg['hidden_x'][0]:.0f} .. {rg['hidden_x'][1]:.0f} m" if rg["hidden_x"] else "none"
         out += [
             "",
-            f"Occlusion, worst case: a photo rendered by photolib.scene.synthetic_photo of "
-            f"photolib.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
+            f"Occlusion, worst case: a photo rendered by photolib.workbook.scene.synthetic_photo of "
+            f"photolib.workbook.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
             f"from ({RIDGE['X0']:g}, {RIDGE['Y0']:g}, {RIDGE['Z0']:g}) m, vertical, {rg['px']} x {rg['px']} px of "
             f"{RIDGE_FRAME_MM / rg['px']:.3g} mm, cell {rg['res']:.2f} m ({rg['grid'][1]} x {rg['grid'][0]}); "
             f'"truth" = the ground texture the photo was rendered from.',

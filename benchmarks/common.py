@@ -6,7 +6,7 @@ import time
 import numpy as np
 
 from photolib.collinearity import collinearity
-from photolib.datasets import load_lecture5
+from photolib.workbook.datasets import load_lecture5
 
 
 def median_time(func, repeat=5):

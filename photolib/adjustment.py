@@ -18,7 +18,11 @@ __all__ = [
     "solve_symmetric_3x3",
     "invert_symmetric_3x3",
     "SINGULAR_RATIO",
+    "DEFAULT_SIGMA0_MM",
 ]
+
+#: A-priori standard deviation of an image coordinate of unit weight, mm (5 micrometres).
+DEFAULT_SIGMA0_MM = 0.005
 
 #: Normal matrices whose Hadamard ratio det(N) / prod(diag N) is below this count as singular.
 SINGULAR_RATIO = 1e-12

@@ -22,9 +22,10 @@ import sys
 
 import numpy as np
 
+from .adjustment import DEFAULT_SIGMA0_MM
 from .dlt import dlt_from_orientation, dlt_intersection
 from .errors import InputError, PhotolibError, ProjectFileError
-from .intersection import DEFAULT_SIGMA0_MM, collinearity_intersection
+from .intersection import collinearity_intersection
 from .io import load_project
 from .report import csv_number as _csv
 

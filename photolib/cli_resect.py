@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 
+from .adjustment import DEFAULT_SIGMA0_MM
 from .collinearity import collinearity
 from .control import MIN_POINTS, data_snooping, dlt_resection, ransac_resection, space_resection
 from .dlt import dlt_projection
 from .errors import InputError, ProjectFileError
-from .intersection import DEFAULT_SIGMA0_MM
 from .io import load_project
 from .report import csv_number as _csv
 

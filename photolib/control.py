@@ -45,6 +45,7 @@ from scipy import linalg
 from skimage import transform as sktransform
 
 from .adjustment import (
+    DEFAULT_SIGMA0_MM,
     SINGULAR_RATIO,
     baarda_w_test,
     data_snooping_suspect,
@@ -64,7 +65,6 @@ from .errors import (
     PhotolibError,
     SingularSystemError,
 )
-from .intersection import DEFAULT_SIGMA0_MM
 from .orientation import Camera, Photo
 from .rotation import angles_from_matrix
 

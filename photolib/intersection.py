@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .adjustment import (
+    DEFAULT_SIGMA0_MM,
     baarda_w_test,
     data_snooping_suspect,
     image_observations,
@@ -52,11 +53,8 @@ __all__ = [
     "IterationStep",
     "CollinearityIntersection",
     "collinearity_intersection",
-    "DEFAULT_SIGMA0_MM",
 ]
 
-#: A-priori standard deviation of an image coordinate of unit weight, mm (5 micrometres).
-DEFAULT_SIGMA0_MM = 0.005
 
 #: Points processed together in large batches (bounded memory, cache-friendly temporaries).
 BLOCK = 32768

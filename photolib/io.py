@@ -281,7 +281,7 @@ def load_project(path):
 
     Examples
     --------
-    >>> from photolib.datasets import data_path
+    >>> from photolib.workbook.datasets import data_path
     >>> project = load_project(data_path("lecture5.json"))
     >>> sorted(project.photos)
     ['1', '2']

@@ -192,7 +192,7 @@ def hidden_from_camera(photo, dem, ground, *, tolerance=1.0, step=None, lipschit
     Examples
     --------
     >>> from photolib.orientation import Camera, Photo
-    >>> from photolib.scene import ridge_dem
+    >>> from photolib.workbook.scene import ridge_dem
     >>> ph = Photo(Camera(0, 0, 150.0), 0, 0, 0, 700, 750, 1100)
     >>> hidden, _ = hidden_from_camera(ph, ridge_dem(), [[1020.0, 750.0, 100.0], [1080.0, 750.0, 100.0]])
     >>> hidden.tolist()                     # 20 m behind the crest hidden, 80 m behind visible

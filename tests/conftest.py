@@ -6,7 +6,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from photolib.datasets import load_lecture5  # noqa: E402
+from photolib.workbook.datasets import load_lecture5  # noqa: E402
 
 
 @pytest.fixture(scope="session")

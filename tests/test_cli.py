@@ -9,7 +9,7 @@ import pytest
 from reference import intersect_lsq
 
 from photolib.cli import main
-from photolib.datasets import data_path
+from photolib.workbook.datasets import data_path
 
 LECTURE = json.loads(data_path("lecture5.json").read_text())
 
@@ -179,8 +179,8 @@ DEM_ASC = str(data_path("terrain_dem.asc"))
 
 def test_monoplot_project_observations_both_methods():
     from photolib.collinearity import collinearity
-    from photolib.datasets import load_lecture5
     from photolib.dem import read_dem
+    from photolib.workbook.datasets import load_lecture5
 
     photo = load_lecture5().photos["1"]
     dem = read_dem(DEM_ASC)

@@ -8,13 +8,13 @@ import pytest
 import tifffile
 
 from photolib.cli import main
-from photolib.datasets import data_path
 from photolib.dem import DEM, read_dem, write_esri_ascii
 from photolib.io import load_project
 from photolib.ortho import orthophoto
 from photolib.raster import read_geotiff, read_world_file, write_image
 from photolib.rectify import rectify_object_space
-from photolib.scene import load_scene
+from photolib.workbook.datasets import data_path
+from photolib.workbook.scene import load_scene
 
 SCENE_FILE = data_path("scene.json")
 DEM_ASC = str(data_path("terrain_dem.asc"))

@@ -13,8 +13,8 @@ from printed import mismatches
 from photolib.cli import main
 from photolib.collinearity import collinearity, inverse_collinearity
 from photolib.control import space_resection
-from photolib.datasets import data_path
 from photolib.orientation import Camera, Photo
+from photolib.workbook.datasets import data_path
 
 CAM = {"x0": 0.008, "y0": -0.012, "f": 152.14}
 TRUTH = Photo(Camera(**CAM), 1.5, -2.0, 100.0, 1000.0, 2000.0, 1600.0, unit="deg")

@@ -28,7 +28,6 @@ from photolib.control import (
     similarity_initial_values,
     space_resection,
 )
-from photolib.datasets import data_path
 from photolib.dlt import DltParameters, dlt_from_orientation, dlt_projection
 from photolib.errors import (
     BehindCameraError,
@@ -41,6 +40,7 @@ from photolib.errors import (
 from photolib.io import load_project
 from photolib.orientation import Camera, Photo
 from photolib.rotation import rotation_matrix
+from photolib.workbook.datasets import data_path
 
 CAM = Camera(0.008, -0.012, 152.14, name="cam")
 SIGMA = 0.005  # mm, as the library's a-priori sigma0

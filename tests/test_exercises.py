@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from reference import intersect_lsq
 
-from photolib import exercises
-from photolib.datasets import load_lecture5
-from photolib.exercises import EXERCISE_POINTS, check_exercise_5_1, check_exercise_5_2, student_copy
+from photolib.workbook import exercises
+from photolib.workbook.datasets import load_lecture5
+from photolib.workbook.exercises import EXERCISE_POINTS, check_exercise_5_1, check_exercise_5_2, student_copy
 
 CHECKS = [check_exercise_5_1, check_exercise_5_2]
 
@@ -64,8 +64,8 @@ def test_hints_for_typical_mistakes(check, mistake, words):
 @pytest.mark.parametrize("check", CHECKS)
 def test_hint_for_M_instead_of_MT(check):
     """Inverse collinearity with M instead of R = M^T: the student's initial point and rays are wrong."""
-    from photolib.exercises import _transposed_mistake
     from photolib.intersection import collinearity_intersection
+    from photolib.workbook.exercises import _transposed_mistake
 
     p = load_lecture5()
     photos = [_transposed_mistake(p.photos["1"]), _transposed_mistake(p.photos["2"])]
@@ -137,9 +137,9 @@ def test_student_copies_are_up_to_date():
 
 from reference import rotation_closed_form  # noqa: E402
 
-from photolib.datasets import data_path  # noqa: E402
 from photolib.dem import read_dem  # noqa: E402
-from photolib.exercises import MONOPLOT_DEM, check_exercise_monoplot  # noqa: E402
+from photolib.workbook.datasets import data_path  # noqa: E402
+from photolib.workbook.exercises import MONOPLOT_DEM, check_exercise_monoplot  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -344,7 +344,7 @@ def test_monoplot_invalid_and_partial_answers(terrain):
 from reference import project as _project  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
-from photolib.exercises import check_exercise_resection, resection_exercise_data  # noqa: E402
+from photolib.workbook.exercises import check_exercise_resection, resection_exercise_data  # noqa: E402
 
 
 def _px_to_mm(rc, W, H, p, half=0.5, y_up=True):
@@ -503,7 +503,7 @@ def test_resection_invalid_answers():
 
 from reference import project as _reference_project  # noqa: E402
 
-from photolib.exercises import (  # noqa: E402
+from photolib.workbook.exercises import (  # noqa: E402
     ORTHO_CELL_EXERCISE,
     RECTIFY_CORNERS_EXERCISE,
     check_exercise_ortho_cell,

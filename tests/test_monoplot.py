@@ -1,3 +1,5 @@
+import importlib
+
 import numpy as np
 import pytest
 
@@ -148,7 +150,8 @@ def test_flag_mode_keeps_good_points():
 
 
 def test_blocks_equal_one_batch(monkeypatch):
-    import photolib.monoplot as mp
+    # photolib.monoplot is also the name of the function re-exported by photolib: take the module
+    mp = importlib.import_module("photolib.monoplot")
 
     dem = grid(lambda X, Y: 150 + 30 * np.sin(X / 150) * np.cos(Y / 200))
     xy = collinearity(VERTICAL, ground_points(dem, 50, np.random.default_rng(4)))

@@ -3,7 +3,6 @@ import pytest
 from scipy import ndimage
 from skimage.registration import phase_cross_correlation
 
-from photolib.datasets import data_path
 from photolib.dem import DEM, read_dem
 from photolib.errors import BehindCameraError, ImageSizeError, MemoryBudgetError, OutsideDemError
 from photolib.io import load_project
@@ -11,8 +10,9 @@ from photolib.orientation import Camera, Photo
 from photolib.ortho import _DemHeights, depth_map, first_surface_distance, orthophoto
 from photolib.raster import Georeference, read_geotiff
 from photolib.rectify import rectify_object_space
-from photolib.scene import ground_texture, load_scene, ridge_dem, synthetic_photo
 from photolib.sensor import Sensor
+from photolib.workbook.datasets import data_path
+from photolib.workbook.scene import ground_texture, load_scene, ridge_dem, synthetic_photo
 
 SENSOR = Sensor(400, 400, 0.5, name="small")
 

@@ -16,8 +16,8 @@ from photolib.rectify import (
     rectify_object_space,
     resample,
 )
-from photolib.scene import ground_texture, synthetic_photo
 from photolib.sensor import Sensor
+from photolib.workbook.scene import ground_texture, synthetic_photo
 
 CAM = Camera(0.008, -0.012, 152.14, name="cam")
 SENSOR = Sensor(400, 400, 0.5, name="cam")

@@ -6,11 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from photolib.collinearity import collinearity
-from photolib.datasets import data_path
 from photolib.errors import ImageSizeError, InputError, ProjectFileError, SingularSystemError
 from photolib.io import load_project, parse_project
 from photolib.orientation import Camera, Photo
 from photolib.sensor import Sensor, fiducial_transformation, sensor_from_dict
+from photolib.workbook.datasets import data_path
 
 
 def test_pixel_centres_by_the_formula():

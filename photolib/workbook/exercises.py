@@ -20,11 +20,11 @@ Solution notebooks mark the exercise code with nbgrader's markers::
     ...
     ### END SOLUTION
 
-``python -m photolib.exercises`` writes a student copy of every such notebook into
+``python -m photolib.workbook.exercises`` writes a student copy of every such notebook into
 ``notebooks/exercises/``: each marked region becomes ``# YOUR CODE HERE`` and
 ``raise NotImplementedError()``, outputs are cleared, and the exercise cells are tagged
 ``raises-exception`` so that "Run All" goes on past an unfinished exercise.
-``python -m photolib.exercises --check`` exits 1 when the copies are out of date.
+``python -m photolib.workbook.exercises --check`` exits 1 when the copies are out of date.
 """
 
 import argparse
@@ -37,11 +37,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dlt import dlt_intersection
+from ..errors import PhotolibError
+from ..intersection import collinearity_intersection
+from ..orientation import Photo
 from .datasets import load_lecture5
-from .dlt import dlt_intersection
-from .errors import PhotolibError
-from .intersection import collinearity_intersection
-from .orientation import Photo
 
 #: The DEM file of the monoplotting exercise (in the workbook's data folder).
 MONOPLOT_DEM = "terrain_dem.asc"
@@ -63,7 +63,7 @@ __all__ = [
 #: Points of lecture exercise 5 (part 1 by DLT, part 2 by collinearity).
 EXERCISE_POINTS = ("2", "3", "4", "5", "6", "7", "8")
 
-NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
+NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
 BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 
 
@@ -324,7 +324,7 @@ _MONOPLOT_HINTS = {
 
 def _monoplot_reference(photo, dem, xy):
     """The lecture loop's answer; the robust method where the loop fails (not on the lecture photos)."""
-    from .monoplot import monoplot_lecture, monoplot_robust
+    from ..monoplot import monoplot_lecture, monoplot_robust
 
     ref = monoplot_lecture(photo, dem, xy, errors="flag", history=False).ground
     bad = ~np.isfinite(ref).all(axis=1)
@@ -335,8 +335,8 @@ def _monoplot_reference(photo, dem, xy):
 
 def _monoplot_variants(photo_id, photos, dem, xy, project, points):
     """What the typical mistakes give: list of (hint key, ground points (N, 3), NaN where none)."""
-    from .collinearity import inverse_collinearity
-    from .monoplot import monoplot_lecture
+    from ..collinearity import inverse_collinearity
+    from ..monoplot import monoplot_lecture
 
     photo = photos[photo_id]
     other = "1" if photo_id == "2" else "2"
@@ -411,9 +411,9 @@ def check_exercise_monoplot(answers, photo="2", *, points=EXERCISE_POINTS, toler
       point 2: not attempted
       point 3: not attempted
     """
-    from .collinearity import image_ray
+    from ..collinearity import image_ray
+    from ..dem import read_dem
     from .datasets import data_path
-    from .dem import read_dem
 
     photo = str(photo)
     points = tuple(str(p) for p in points)
@@ -561,9 +561,10 @@ def write_student_copies(notebook_dir=NOTEBOOK_DIR, check=False):
 
 
 def main(argv=None):
-    """``python -m photolib.exercises [--check]``."""
+    """``python -m photolib.workbook.exercises [--check]``."""
     parser = argparse.ArgumentParser(
-        prog="python -m photolib.exercises", description="Generate the student copies of the solution notebooks."
+        prog="python -m photolib.workbook.exercises",
+        description="Generate the student copies of the solution notebooks.",
     )
     parser.add_argument("--check", action="store_true", help="exit 1 if the student copies are out of date")
     args = parser.parse_args(argv)
@@ -571,7 +572,7 @@ def main(argv=None):
     if args.check:
         if stale:
             print(
-                "student copies out of date: " + ", ".join(stale) + "; run  python -m photolib.exercises",
+                "student copies out of date: " + ", ".join(stale) + "; run  python -m photolib.workbook.exercises",
                 file=sys.stderr,
             )
             return 1
@@ -612,7 +613,7 @@ class ResectionExercise:
     Attributes
     ----------
     photo_id : str
-        The photo of ``data/scene.json`` (its 400 x 400 px image is ``photolib.scene.load_scene(photo_id)``).
+        The photo of ``data/scene.json`` (its 400 x 400 px image is ``photolib.workbook.scene.load_scene(photo_id)``).
     camera : Camera
         Calibrated interior orientation (x0, y0, f in mm).
     sensor : Sensor
@@ -643,11 +644,11 @@ class ResectionExercise:
 @_functools.lru_cache(maxsize=1)
 def _resection_exercise_tables():
     """Exercise data (computed once): ids, ground (N, 3), measured (row, col) (N, 2), measuring order."""
-    from .collinearity import collinearity
+    from ..collinearity import collinearity
+    from ..dem import read_dem
+    from ..io import load_project
+    from ..monoplot import monoplot_robust
     from .datasets import data_path
-    from .dem import read_dem
-    from .io import load_project
-    from .monoplot import monoplot_robust
 
     project = load_project(data_path("scene.json"))
     photo = project.photos[RESECTION_EXERCISE_PHOTO]
@@ -701,7 +702,7 @@ def resection_exercise_data():
 @_functools.lru_cache(maxsize=1)
 def _resection_reference():
     """photolib's least-squares solution of the exercise: (parameters (6,) rad/m, sigma0 mm)."""
-    from .control import space_resection
+    from ..control import space_resection
 
     ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
     xy = np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
@@ -713,7 +714,7 @@ def _resection_reference():
 
 def _resection_variants():
     """The exercise's data as the typical mistakes turn them: list of (key, camera, xy mm (N, 2), ground (N, 3))."""
-    from .orientation import Camera
+    from ..orientation import Camera
 
     ids, ground, rc, measured, sensor, camera = _resection_exercise_tables()
     r, c = rc[:, 0], rc[:, 1]
@@ -801,7 +802,7 @@ class ResectionReport(ExerciseReport):
 
 def _resection_answer(answer):
     """(angles deg (3,) or None, centre m (3,) or None, problem text or None) of an answer."""
-    from .orientation import Photo
+    from ..orientation import Photo
 
     if answer is None:
         return None, None, None
@@ -844,8 +845,8 @@ def _resection_answer(answer):
 
 def _gauss_newton_step(camera, xy, ground, p):
     """One Gauss-Newton correction of the collinearity equations at p (rad, m); NaN if undefined."""
-    from .collinearity import eop_jacobian
-    from .orientation import Photo
+    from ..collinearity import eop_jacobian
+    from ..orientation import Photo
 
     try:
         with np.errstate(all="ignore"):
@@ -939,9 +940,9 @@ def check_exercise_resection(
 
 def _resection_hint(angles, centre, angle_tolerance, centre_tolerance):
     """The hint for a complete but wrong answer (angles deg, centre m)."""
+    from ..io import load_project
+    from ..orientation import Photo
     from .datasets import data_path
-    from .io import load_project
-    from .orientation import Photo
 
     ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
     tol = np.concatenate([np.full(3, np.radians(angle_tolerance)), np.full(3, centre_tolerance)])
@@ -966,7 +967,7 @@ def _resection_hint(angles, centre, angle_tolerance, centre_tolerance):
     p = readings[0][1]
     with np.errstate(all="ignore"):
         photo = Photo(camera, *p, unit="rad")
-        from .collinearity import collinearity
+        from ..collinearity import collinearity
 
         xy = np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
         v = collinearity(photo, ground, check=False) - xy
@@ -1045,9 +1046,9 @@ class ItemizedReport(ExerciseReport):
 
 def _scene_inputs(photo_id, project="scene.json"):
     """Photo, sensor and DEM of a photo of the scene project (data/scene.json)."""
+    from ..dem import read_dem
+    from ..io import load_project
     from .datasets import data_path
-    from .dem import read_dem
-    from .io import load_project
 
     proj = load_project(data_path(project))
     dem = read_dem(data_path(proj.raw.get("scene", {}).get("dem", "terrain_dem.asc")))
@@ -1153,7 +1154,7 @@ def check_exercise_rectify_corners(answers, *, photo=None, tolerance=0.01, gsd_t
       corner LL (lower left): not attempted
       nominal GSD: not attempted
     """
-    from .rectify import image_footprint, nominal_gsd
+    from ..rectify import image_footprint, nominal_gsd
 
     photo_id = str(photo or RECTIFY_CORNERS_EXERCISE["photo"])
     keys = list(_CORNER_IDS) + ["gsd"]
@@ -1350,9 +1351,9 @@ def check_exercise_ortho_cell(answers, *, tolerance_ground=0.001, tolerance_imag
       row: not attempted
       col: not attempted
     """
-    from .collinearity import collinearity
-    from .orientation import Camera
-    from .raster import Georeference
+    from ..collinearity import collinearity
+    from ..orientation import Camera
+    from ..raster import Georeference
 
     spec = ORTHO_CELL_EXERCISE
     r, c = spec["cell"]

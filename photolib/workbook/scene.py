@@ -34,12 +34,12 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from .dem import DEM
-from .errors import InputError
-from .monoplot import monoplot_robust
-from .orientation import Photo
-from .raster import Georeference, check_memory
-from .sensor import Sensor
+from ..dem import DEM
+from ..errors import InputError
+from ..monoplot import monoplot_robust
+from ..orientation import Photo
+from ..raster import Georeference, check_memory
+from ..sensor import Sensor
 
 __all__ = [
     "ground_texture",
@@ -453,10 +453,10 @@ def load_scene(photo_id="1", *, project=None, cache=True, refresh=False, cell=No
     -------
     Scene
     """
+    from ..dem import read_dem
+    from ..io import load_project
+    from ..raster import read_geotiff, read_image, write_geotiff, write_image
     from .datasets import data_path
-    from .dem import read_dem
-    from .io import load_project
-    from .raster import read_geotiff, read_image, write_geotiff, write_image
 
     project = load_project(data_path("scene.json")) if project is None else project
     photo = project.photos.get(photo_id, None)

@@ -2,12 +2,12 @@
 
 from pathlib import Path
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["DATA_DIR", "data_path", "load_lecture5"]
 
 #: The repository's ``data/`` folder (photolib is installed in editable mode from the repository).
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 
 
 def data_path(name):
@@ -36,6 +36,6 @@ def data_path(name):
 
 def load_lecture5():
     """The lecture's Example 1/2 photos and the points 1-8 of exercise 5 (a :class:`~photolib.io.Project`)."""
-    from .io import load_project
+    from ..io import load_project
 
     return load_project(data_path("lecture5.json"))

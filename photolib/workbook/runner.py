@@ -2,7 +2,7 @@
 
 ``python -m photolib.workbook [NOTEBOOK ...]`` re-executes solution notebooks in place,
 top to bottom in a fresh kernel started in the notebook's folder, without timing metadata,
-and then regenerates the student copies (:mod:`photolib.exercises`). With no arguments it
+and then regenerates the student copies (:mod:`photolib.workbook.exercises`). With no arguments it
 runs every ``notebooks/*.ipynb``. Run it after a change to photolib that alters outputs.
 """
 
@@ -46,7 +46,7 @@ def main(argv=None):
     parser.add_argument(
         "--no-student-copies",
         action="store_true",
-        help="do not regenerate the student copies afterwards (python -m photolib.exercises does)",
+        help="do not regenerate the student copies afterwards (python -m photolib.workbook.exercises does)",
     )
     args = parser.parse_args(argv)
     paths = [Path(p) for p in args.notebooks] or sorted(NOTEBOOK_DIR.glob("*.ipynb"))
