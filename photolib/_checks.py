@@ -23,14 +23,32 @@ photolib.errors.InputError: method must be one of 'nearest', 'bilinear'; got 'cu
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
+from typing import TypeVar
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["shorten", "finite_number", "positive_number", "positive_int", "choice", "epsg_code", "errors_mode"]
+__all__ = [
+    "shorten",
+    "finite_number",
+    "positive_number",
+    "positive_int",
+    "choice",
+    "epsg_code",
+    "errors_mode",
+    "number",
+    "json_number",
+    "instance_of",
+    "coordinates",
+    "positive_numbers",
+    "probability",
+]
+
+T = TypeVar("T")
 
 #: GeoTIFF's "user-defined" key value; EPSG codes are 1..32766.
 USER_DEFINED = 32767
@@ -113,3 +131,134 @@ def epsg_code(value: object, name: str = "epsg", *, error: type[Exception] = Inp
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 < value < USER_DEFINED:
         return int(value)
     raise error(f"{name} must be None or an EPSG code 1..32766, got {shorten(value)}")
+
+
+# --------------------------------------------------------------------------- added for the core modules
+
+
+def number(
+    value: object, name: str, *, what: str | None = None, unit: str | None = None, error: type[Exception] = InputError
+) -> float:
+    """Return ``value`` as a float (NaN and infinity included), or raise ``error`` if it is not a number.
+
+    The first stage of a check whose range test has a message of its own.
+
+    >>> number("a", "pixel_size", unit="mm")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: pixel_size must be a number (mm), got 'a'
+    """
+    return _as_float(value, name, what, error, "a number" + (f" ({unit})" if unit else ""))
+
+
+def json_number(value: object, where: str, *, error: type[Exception] = InputError) -> float:
+    """Return a number of a parsed JSON document (a JSON number: not a string, not true/false) as a finite float.
+
+    ``where`` is the value's place in the document, e.g. ``photos["1"].omega``; the message starts with it.
+
+    >>> json_number("2", 'photos["1"].omega')
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: photos["1"].omega: expected a number, got "2"
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        text = json.dumps(value, default=repr)
+        raise error(f"{where}: expected a number, got {text if len(text) <= 60 else text[:57] + '...'}")
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
+    if not math.isfinite(v):
+        raise error(f"{where}: expected a finite number, got {shorten(value)}")
+    return v
+
+
+def instance_of(
+    value: T, cls: type, name: str | None = None, *, what: str | None = None, error: type[Exception] = InputError
+) -> T:
+    """Return ``value`` if it is an instance of the photolib class ``cls``, or raise ``error``.
+
+    >>> instance_of(3, InputError)
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: expected a photolib InputError, got int
+    >>> instance_of(3, InputError, "camera", what="photo '1'")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: photo '1': camera must be a photolib InputError, got int
+    """
+    if not isinstance(value, cls):
+        got = type(value).__name__
+        if name is None:
+            raise error(f"{_prefix(what)}expected a photolib {cls.__name__}, got {got}")
+        raise error(f"{_prefix(what)}{name} must be a photolib {cls.__name__}, got {got}")
+    return value
+
+
+def coordinates(
+    value: object, width: int, name: str, *, rows: bool = False, error: type[Exception] = InputError
+) -> np.ndarray:
+    """Return ``value`` as a float array of finite coordinates, shape ``(..., width)``.
+
+    With ``rows=True`` the shape must be ``(N, width)``; a single point of shape ``(width,)``
+    becomes ``(1, width)``.
+
+    >>> coordinates([1.0, 2.0], 2, "image coordinates", rows=True)
+    array([[1., 2.]])
+    >>> coordinates([[0.0, 0.0, 0.0]], 2, "image coordinates", rows=True)
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: image coordinates must have shape (N, 2), got (1, 3)
+    """
+    shape = f"(N, {width})" if rows else f"(..., {width})"
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be numeric, shape {shape}") from None
+    if rows and arr.ndim == 1:
+        arr = arr[None]
+    if (arr.ndim != 2 if rows else arr.ndim == 0) or arr.shape[-1] != width:
+        raise error(f"{name} must have shape {shape}, got {arr.shape}")
+    finite = np.isfinite(arr).all(axis=-1)
+    if not finite.all():
+        bad = int(np.count_nonzero(~finite))
+        raise error(f"{name} contains NaN or infinite values ({bad} point(s)); remove or fix them")
+    return arr
+
+
+def positive_numbers(
+    value: object, name: str, *, unit: str | None = None, allow_zero: bool = False, error: type[Exception] = InputError
+) -> np.ndarray:
+    """Element-wise :func:`positive_number`: ``value`` (a number or an array) as a float ndarray.
+
+    >>> positive_numbers([500.0, -1.0], "air base B", unit="m")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: air base B must be positive finite number(s) (m), got -1.0
+    """
+    need = ("non-negative" if allow_zero else "positive") + " finite number(s)" + (f" ({unit})" if unit else "")
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be {need}, got {shorten(value)}") from None
+    ok = np.isfinite(v) & ((v >= 0) if allow_zero else (v > 0))
+    if not np.all(ok):
+        raise error(f"{name} must be {need}, got {float(np.ravel(v[~ok])[0])!r}")
+    return v
+
+
+def probability(value: object, name: str = "probability", *, error: type[Exception] = InputError) -> float:
+    """Return ``value`` as a float strictly between 0 and 1 (a probability, power or confidence level).
+
+    >>> probability(1, "power")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: power must be a number strictly between 0 and 1, got 1
+    """
+    need = "a number strictly between 0 and 1"
+    v = _as_float(value, name, None, error, need)
+    if not 0.0 < v < 1.0:
+        raise error(f"{name} must be {need}, got {shorten(value)}")
+    return v

@@ -15,8 +15,15 @@ A ground point is in front of the camera when q < 0 (the image vector is
 (x - x0, y - y0, -f) with f > 0).
 """
 
-import numpy as np
+from __future__ import annotations
 
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from ._blocks import block_starts
+from ._checks import coordinates, instance_of
 from ._generated import collinearity as _gen
 from .errors import BehindCameraError, InputError
 from .orientation import Photo
@@ -32,45 +39,28 @@ __all__ = [
     "ray_point_at_height",
     "depth",
     "CHUNK",
+    "collinearity_offsets",
 ]
 
 #: Number of points evaluated at once by the generated functions.
 CHUNK = 4096
 
 
-def _as_points(a, width, name):
-    try:
-        arr = np.asarray(a, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numeric, shape (..., {width})") from None
-    if arr.ndim == 0 or arr.shape[-1] != width:
-        raise InputError(f"{name} must have shape (..., {width}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.count_nonzero(~np.isfinite(arr).all(axis=-1)))
-        raise InputError(f"{name} contains NaN or infinite values ({bad} point(s)); remove or fix them")
-    return arr
-
-
-def _check_photo(photo):
-    if not isinstance(photo, Photo):
-        raise InputError(f"expected a photolib Photo, got {type(photo).__name__}")
-
-
-def _chunked(func, pts, out):
+def _chunked(func: Callable[..., tuple], pts: np.ndarray, out: np.ndarray) -> np.ndarray:
     """Apply ``func(X, Y, Z) -> tuple of arrays`` chunk by chunk over points ``pts`` (N, 3).
 
     The results are written into ``out``, a (N, k) array whose columns receive the k outputs.
     """
     n = pts.shape[0]
     cols = [np.ascontiguousarray(pts[:, i]) for i in range(pts.shape[1])]
-    for start in range(0, n, CHUNK):
+    for start in block_starts(n, CHUNK):
         stop = min(start + CHUNK, n)
         for i, r in enumerate(func(*(c[start:stop] for c in cols))):
             out[start:stop, i] = r
     return out
 
 
-def depth(photo, ground):
+def depth(photo: Photo, ground: npt.ArrayLike) -> np.ndarray:
     """The denominator q = m31 dX + m32 dY + m33 dZ, m; negative in front of the camera.
 
     Parameters
@@ -83,14 +73,17 @@ def depth(photo, ground):
     -------
     q : ndarray, shape (...)
     """
-    _check_photo(photo)
-    g = _as_points(ground, 3, "ground points")
+    instance_of(photo, Photo)
+    return _depth(photo, coordinates(ground, 3, "ground points"))
+
+
+def _depth(photo: Photo, g: np.ndarray) -> np.ndarray:
     m = photo.M[2]
     return m[0] * (g[..., 0] - photo.X0) + m[1] * (g[..., 1] - photo.Y0) + m[2] * (g[..., 2] - photo.Z0)
 
 
-def _require_in_front(photo, ground):
-    q = depth(photo, ground)
+def _require_in_front(photo: Photo, ground: np.ndarray) -> None:
+    q = _depth(photo, ground)
     behind = q >= 0
     if np.any(behind):
         i = int(np.flatnonzero(behind.ravel())[0])
@@ -101,12 +94,40 @@ def _require_in_front(photo, ground):
         )
 
 
-def _ground_args(photo):
+def _ground_args(photo: Photo) -> tuple[float, ...]:
     c = photo.camera
     return (photo.X0, photo.Y0, photo.Z0, *photo.M.ravel(), c.x0, c.y0, c.f)
 
 
-def ground_jacobian_elements(photo, X, Y, Z):
+def _eop_args(photo: Photo) -> tuple[float, ...]:
+    c = photo.camera
+    return (photo.X0, photo.Y0, photo.Z0, photo.omega, photo.phi, photo.kappa, c.x0, c.y0, c.f)
+
+
+def _evaluate(
+    photo: Photo,
+    ground: npt.ArrayLike,
+    check: bool,
+    generated: Callable[..., tuple],
+    orientation: Callable[[Photo], tuple[float, ...]],
+    width: int,
+) -> tuple[np.ndarray, tuple[int, ...]]:
+    """The wrappers' common part: check the input, then evaluate ``generated`` chunk by chunk.
+
+    ``generated(X, Y, Z, *orientation(photo))`` returns ``width`` arrays. Returns them as the
+    columns of an ``(M, width)`` array for the M = prod(...) points, and the batch shape ``...``.
+    """
+    instance_of(photo, Photo)
+    args = orientation(photo)
+    g = coordinates(ground, 3, "ground points")
+    if check:
+        _require_in_front(photo, g)
+    flat = g.reshape(-1, 3)
+    out = _chunked(lambda X, Y, Z: generated(X, Y, Z, *args), flat, np.empty((flat.shape[0], width)))
+    return out, g.shape[:-1]
+
+
+def ground_jacobian_elements(photo: Photo, X: np.ndarray, Y: np.ndarray, Z: np.ndarray) -> tuple[np.ndarray, ...]:
     """F, G and their six ground partials as separate arrays (no checks, no stacking).
 
     The fast path behind :func:`ground_jacobian` for callers that accumulate normal
@@ -126,7 +147,7 @@ def ground_jacobian_elements(photo, X, Y, Z):
     return _gen.collinearity_ground_jacobian(X, Y, Z, *_ground_args(photo))
 
 
-def collinearity(photo, ground, *, check=True):
+def collinearity(photo: Photo, ground: npt.ArrayLike, *, check: bool = True) -> np.ndarray:
     """Image coordinates of ground points by the collinearity equations (F, G).
 
     Parameters
@@ -150,22 +171,17 @@ def collinearity(photo, ground, *, check=True):
     >>> print(np.round(collinearity(p1, [1260, 1410, 210]), 4))
     [29.5181 51.4376]
     """
-    _check_photo(photo)
-    g = _as_points(ground, 3, "ground points")
-    if check:
-        _require_in_front(photo, g)
-    flat = g.reshape(-1, 3)
-    args = _ground_args(photo)
-    out = _chunked(lambda X, Y, Z: _gen.collinearity_xy(X, Y, Z, *args), flat, np.empty((flat.shape[0], 2)))
-    return out.reshape(g.shape[:-1] + (2,))
+    out, lead = _evaluate(photo, ground, check, _gen.collinearity_xy, _ground_args, 2)
+    return out.reshape(lead + (2,))
 
 
-def ground_jacobian(photo, ground, *, check=True):
+def ground_jacobian(photo: Photo, ground: npt.ArrayLike, *, check: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Collinearity values and their partials with respect to the ground point.
 
     Parameters
     ----------
     photo : Photo
+        Interior and exterior orientation, held fixed.
     ground : array_like, shape (..., 3)
         Ground points (X, Y, Z), m.
     check : bool, default True
@@ -178,25 +194,17 @@ def ground_jacobian(photo, ground, *, check=True):
     J : ndarray, shape (..., 2, 3)
         ``J[..., i, j]`` = d(F, G)_i / d(X, Y, Z)_j, mm/m.
     """
-    _check_photo(photo)
-    g = _as_points(ground, 3, "ground points")
-    if check:
-        _require_in_front(photo, g)
-    flat = g.reshape(-1, 3)
-    args = _ground_args(photo)
-    out = _chunked(
-        lambda X, Y, Z: _gen.collinearity_ground_jacobian(X, Y, Z, *args), flat, np.empty((flat.shape[0], 8))
-    )
-    lead = g.shape[:-1]
+    out, lead = _evaluate(photo, ground, check, _gen.collinearity_ground_jacobian, _ground_args, 8)
     return out[:, :2].reshape(lead + (2,)), out[:, 2:].reshape(lead + (2, 3))
 
 
-def eop_jacobian(photo, ground, *, check=True):
+def eop_jacobian(photo: Photo, ground: npt.ArrayLike, *, check: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Collinearity values and their partials with respect to the exterior orientation.
 
     Parameters
     ----------
     photo : Photo
+        The orientation at which the partials are taken (angles in radians inside).
     ground : array_like, shape (..., 3)
         Ground points (X, Y, Z), m.
     check : bool, default True
@@ -209,19 +217,11 @@ def eop_jacobian(photo, ground, *, check=True):
     J : ndarray, shape (..., 2, 6)
         Partials with respect to (omega, phi, kappa) in mm/rad and (X0, Y0, Z0) in mm/m.
     """
-    _check_photo(photo)
-    g = _as_points(ground, 3, "ground points")
-    if check:
-        _require_in_front(photo, g)
-    flat = g.reshape(-1, 3)
-    c = photo.camera
-    args = (photo.X0, photo.Y0, photo.Z0, photo.omega, photo.phi, photo.kappa, c.x0, c.y0, c.f)
-    out = _chunked(lambda X, Y, Z: _gen.collinearity_eop_jacobian(X, Y, Z, *args), flat, np.empty((flat.shape[0], 14)))
-    lead = g.shape[:-1]
+    out, lead = _evaluate(photo, ground, check, _gen.collinearity_eop_jacobian, _eop_args, 14)
     return out[:, :2].reshape(lead + (2,)), out[:, 2:].reshape(lead + (2, 6))
 
 
-def image_ray(photo, xy):
+def image_ray(photo: Photo, xy: npt.ArrayLike) -> np.ndarray:
     """Direction of the image ray in the ground frame, R (x - x0, y - y0, -f) normalised.
 
     Parameters
@@ -239,7 +239,9 @@ def image_ray(photo, xy):
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def ray_point_at_height(origin, direction, Z, *, name="photo"):
+def ray_point_at_height(
+    origin: npt.ArrayLike, direction: np.ndarray, Z: npt.ArrayLike, *, name: str = "photo"
+) -> np.ndarray:
     """Point where the ray ``origin + t * direction`` (t > 0) reaches the height Z.
 
     Parameters
@@ -286,7 +288,7 @@ def ray_point_at_height(origin, direction, Z, *, name="photo"):
     return np.stack([X, Y, np.broadcast_to(Zb, X.shape).astype(float)], axis=-1)
 
 
-def inverse_collinearity(photo, xy, Z):
+def inverse_collinearity(photo: Photo, xy: npt.ArrayLike, Z: npt.ArrayLike) -> np.ndarray:
     """Ground position where an image ray meets the horizontal plane at height Z.
 
     The lecture's inverse collinearity, with R = M^T:
@@ -323,10 +325,11 @@ def inverse_collinearity(photo, xy, Z):
     >>> print(np.round(inverse_collinearity(p1, [29.5181, 51.43756], 210.0), 3))
     [1260. 1410.  210.]
     """
-    return ray_point_at_height(photo.centre, image_vector(photo, xy), Z, name=photo.name)
+    d = image_vector(photo, xy)
+    return ray_point_at_height(photo.centre, d, Z, name=photo.name)
 
 
-def image_vector(photo, xy):
+def image_vector(photo: Photo, xy: npt.ArrayLike) -> np.ndarray:
     """The image vector R (x - x0, y - y0, -f) in the ground frame, mm (not normalised).
 
     Parameters
@@ -339,9 +342,28 @@ def image_vector(photo, xy):
     -------
     ndarray, shape (..., 3)
     """
-    _check_photo(photo)
-    p = _as_points(xy, 2, "image coordinates")
+    instance_of(photo, Photo)
+    p = coordinates(xy, 2, "image coordinates")
     c = photo.camera
     u, v = p[..., 0] - c.x0, p[..., 1] - c.y0
     R = photo.R
     return np.stack([R[i, 0] * u + R[i, 1] * v - R[i, 2] * c.f for i in range(3)], axis=-1)
+
+
+def collinearity_offsets(photo: Photo, dX: npt.ArrayLike, dY: npt.ArrayLike, dZ: npt.ArrayLike) -> tuple:
+    """Image coordinates (x, y), mm, of ground offsets from the perspective centre (no checks).
+
+    The fast path of :func:`collinearity` for a grid: ``dX = X - X0``, ``dY = Y - Y0``,
+    ``dZ = Z - Z0`` (m) of any shapes that broadcast together and any float type (float32
+    stays float32); the same generated equations. Points behind the camera get values too.
+
+    Examples
+    --------
+    >>> from photolib.orientation import Camera, Photo
+    >>> p1 = Photo(Camera(0.008, -0.012, 152.14), 2, 3, 6.1, 1114, 862, 1600, unit="deg")
+    >>> print(np.round(collinearity_offsets(p1, 1260.0 - 1114, 1410.0 - 862, 210.0 - 1600), 4))
+    [29.5181 51.4376]
+    """
+    c = photo.camera
+    m = (float(v) for v in photo.M.ravel())
+    return _gen.collinearity_xy(dX, dY, dZ, 0.0, 0.0, 0.0, *m, float(c.x0), float(c.y0), float(c.f))

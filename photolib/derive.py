@@ -19,6 +19,8 @@ Usage::
 The runtime package never imports this module (nor SymPy).
 """
 
+from __future__ import annotations
+
 import argparse
 import sys
 from pathlib import Path
@@ -48,14 +50,14 @@ x0, y0, f = sp.symbols("x0 y0 f", real=True)
 m = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"m{i + 1}{j + 1}", real=True))
 
 
-def symbols():
+def symbols() -> dict[str, sp.Symbol]:
     """All symbols of the model, as a dict name -> SymPy symbol."""
     out = {s.name: s for s in (X, Y, Z, X0, Y0, Z0, omega, phi, kappa, x0, y0, f)}
     out.update({s.name: s for s in m})
     return out
 
 
-def rotation_matrix_symbolic(w=omega, p=phi, k=kappa):
+def rotation_matrix_symbolic(w: sp.Expr = omega, p: sp.Expr = phi, k: sp.Expr = kappa) -> sp.Matrix:
     """M = R3(kappa) R2(phi) R1(omega) as a SymPy matrix (angles in radians)."""
     R1 = sp.Matrix([[1, 0, 0], [0, sp.cos(w), sp.sin(w)], [0, -sp.sin(w), sp.cos(w)]])
     R2 = sp.Matrix([[sp.cos(p), 0, -sp.sin(p)], [0, 1, 0], [sp.sin(p), 0, sp.cos(p)]])
@@ -63,14 +65,14 @@ def rotation_matrix_symbolic(w=omega, p=phi, k=kappa):
     return R3 * R2 * R1
 
 
-def collinearity_expressions(M=m):
+def collinearity_expressions(M: sp.Matrix = m) -> tuple[sp.Expr, sp.Expr]:
     """The collinearity functions (F, G) for a rotation matrix ``M`` (symbols by default)."""
     d = sp.Matrix([X - X0, Y - Y0, Z - Z0])
     u, v, q = (M * d)[0], (M * d)[1], (M * d)[2]
     return x0 - f * u / q, y0 - f * v / q
 
 
-def ground_partials():
+def ground_partials() -> tuple[sp.Expr, sp.Expr, sp.Matrix]:
     """Jacobian of (F, G) with respect to (X, Y, Z), general rotation elements m_ij.
 
     Returns
@@ -83,7 +85,7 @@ def ground_partials():
     return F, G, J
 
 
-def eop_partials():
+def eop_partials() -> tuple[sp.Expr, sp.Expr, sp.Matrix]:
     """Jacobian of (F, G) with respect to (omega, phi, kappa, X0, Y0, Z0).
 
     Returns
@@ -96,7 +98,7 @@ def eop_partials():
     return F, G, J
 
 
-def textbook_ground_partials():
+def textbook_ground_partials() -> sp.Matrix:
     """The lecture's simplified partials, e.g. dF/dX = (-m31 (x - x0) - f m11) / q.
 
     Here (x, y) are the collinearity values F, G at the current estimate.
@@ -109,7 +111,7 @@ def textbook_ground_partials():
     return sp.Matrix(rows)
 
 
-def textbook_form_difference():
+def textbook_form_difference() -> sp.Matrix:
     """Symbolic difference between the derived and the textbook ground partials.
 
     Returns
@@ -128,7 +130,7 @@ class _FastNumPyPrinter(NumPyPrinter):
     slower in NumPy than ``1/q**2``.
     """
 
-    def _print_Pow(self, expr, rational=False):
+    def _print_Pow(self, expr: sp.Expr, rational: bool = False) -> str:
         base, exp = expr.as_base_exp()
         if exp.is_Integer and exp.is_negative:
             pos = -int(exp)
@@ -165,7 +167,9 @@ __all__ = {names!r}
 '''
 
 
-def _function_source(name, args, outputs, doc, printer):
+def _function_source(
+    name: str, args: list[sp.Symbol], outputs: dict[str, sp.Expr], doc: str, printer: NumPyPrinter
+) -> str:
     replacements, reduced = sp.cse(list(outputs.values()), symbols=sp.numbered_symbols("_t"), optimizations="basic")
     lines = [f"def {name}({', '.join(a.name for a in args)}):", f'    """{doc}"""']
     for sym, expr in replacements:
@@ -177,7 +181,7 @@ def _function_source(name, args, outputs, doc, printer):
     return "\n".join(lines) + "\n"
 
 
-def generate_source():
+def generate_source() -> str:
     """The full text of ``photolib/_generated/collinearity.py``.
 
     Deterministic for a given SymPy version: no timestamps, fixed symbol names.
@@ -242,7 +246,7 @@ def generate_source():
     return text
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     """Command line: ``--write`` regenerates, ``--check`` verifies the committed file."""
     parser = argparse.ArgumentParser(prog="python -m photolib.derive", description=__doc__.split("\n")[0])
     group = parser.add_mutually_exclusive_group(required=True)

@@ -18,14 +18,17 @@ an unknown camera or photo id is a :class:`~photolib.errors.ProjectFileError` th
 names the offending entry.
 """
 
+from __future__ import annotations
+
 import json
-import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._checks import json_number
 from .errors import InputError, ProjectFileError
 from .orientation import Camera, Photo
-from .sensor import sensor_from_dict
+from .sensor import Sensor, sensor_from_dict
 
 __all__ = ["Project", "load_project", "parse_project", "EO_KEYS"]
 
@@ -65,17 +68,17 @@ class Project:
 
     title: str
     angle_unit: str
-    cameras: dict
-    photos: dict
-    points: dict
-    control: dict = field(default_factory=dict)
-    crs: str = None
-    sensors: dict = field(default_factory=dict)
+    cameras: dict[str, Camera]
+    photos: dict[str, Photo]
+    points: dict[str, dict[str, tuple[float, float]]]
+    control: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    crs: str | None = None
+    sensors: dict[str, Sensor] = field(default_factory=dict)
     raw: dict = field(default_factory=dict, repr=False)
-    sensor_errors: dict = field(default_factory=dict, repr=False)
-    unoriented: dict = field(default_factory=dict)
+    sensor_errors: dict[str, ProjectFileError] = field(default_factory=dict, repr=False)
+    unoriented: dict[str, Camera] = field(default_factory=dict)
 
-    def camera(self, photo_id):
+    def camera(self, photo_id: str) -> Camera:
         """The :class:`~photolib.orientation.Camera` of a photo, oriented or not."""
         if photo_id in self.photos:
             return self.photos[photo_id].camera
@@ -86,7 +89,7 @@ class Project:
             f"(photos: {', '.join([*self.photos, *self.unoriented]) or 'none'})"
         )
 
-    def photo(self, photo_id):
+    def photo(self, photo_id: str) -> Photo:
         """The oriented :class:`~photolib.orientation.Photo` with this id.
 
         Raises
@@ -102,7 +105,7 @@ class Project:
             f"first, e.g. by space resection: python -m photolib resect FILE --photo {photo_id}"
         )
 
-    def sensor(self, photo_id):
+    def sensor(self, photo_id: str) -> Sensor:
         """The :class:`~photolib.sensor.Sensor` of the camera that took a photo.
 
         Raises
@@ -120,7 +123,7 @@ class Project:
             )
         return self.sensors[cid]
 
-    def observations(self, point_id):
+    def observations(self, point_id: str) -> tuple[list[str], list[tuple[float, float]]]:
         """The photos and image coordinates of a point: (list of photo ids, list of (x, y))."""
         if point_id not in self.points:
             raise ProjectFileError(f"point {point_id!r} is not in the project file")
@@ -129,16 +132,8 @@ class Project:
         return ids, [obs[i] for i in ids]
 
 
-def _number(value, where):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProjectFileError(f"{where}: expected a number, got {json.dumps(value)}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ProjectFileError(f"{where}: expected a finite number, got {value}")
-    return v
-
-
-def _obj(doc, key, where, required=True):
+def _obj(doc: dict, key: str, where: str, required: bool = True) -> dict | None:
+    """``doc[key]``, which must be a JSON object; None when it is absent and not ``required``."""
     if key not in doc:
         if required:
             raise ProjectFileError(f"{where}: missing required key {key!r}")
@@ -149,16 +144,25 @@ def _obj(doc, key, where, required=True):
     return val
 
 
-def parse_project(doc):
-    """Build a :class:`Project` from an already parsed JSON document (a dict).
+def _fields(entry: dict, keys: tuple[str, ...], where: str, hint: str) -> dict[str, float]:
+    """The numbers ``entry[key]`` for every key; ``hint`` follows the message of a missing key."""
+    vals = {}
+    for key in keys:
+        if key not in entry:
+            raise ProjectFileError(f"{where}: missing required key {key!r} {hint}")
+        vals[key] = json_number(entry[key], f"{where}.{key}", error=ProjectFileError)
+    return vals
 
-    Raises
-    ------
-    ProjectFileError
-        Naming the first problem found.
-    """
-    if not isinstance(doc, dict):
-        raise ProjectFileError("the project file must hold a JSON object {...} at the top level")
+
+def _vector(value: object, n: int, where: str, expected: str) -> tuple[float, ...]:
+    """A JSON list of ``n`` numbers, e.g. image coordinates [x, y]."""
+    if not isinstance(value, list) or len(value) != n:
+        raise ProjectFileError(f"{where}: expected {expected}, got {json.dumps(value)}")
+    return tuple(json_number(v, f"{where}[{i}]", error=ProjectFileError) for i, v in enumerate(value))
+
+
+def _angle_unit(doc: dict) -> str:
+    """Stage 1: the ``units`` entry; returns the unit of the angles."""
     units = _obj(doc, "units", "project")
     angle_unit = units.get("angles")
     if angle_unit not in ("deg", "rad"):
@@ -169,17 +173,17 @@ def parse_project(doc):
         )
     if units.get("ground", "m") != "m":
         raise ProjectFileError(f'units.ground must be "m" (got {json.dumps(units.get("ground"))})')
+    return angle_unit
 
+
+def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str, ProjectFileError]]:
+    """Stage 2: the cameras, with their sensors and the sensor entries that cannot be used."""
     cameras, sensors, sensor_errors = {}, {}, {}
     for cid, c in _obj(doc, "cameras", "project").items():
         where = f"cameras[{json.dumps(cid)}]"
         if not isinstance(c, dict):
             raise ProjectFileError(f"{where}: expected an object with x0, y0, f")
-        vals = {}
-        for key in ("x0", "y0", "f"):
-            if key not in c:
-                raise ProjectFileError(f"{where}: missing required key {key!r} (mm)")
-            vals[key] = _number(c[key], f"{where}.{key}")
+        vals = _fields(c, ("x0", "y0", "f"), where, "(mm)")
         if vals["f"] <= 0:
             raise ProjectFileError(f"{where}.f: the focal length must be positive (mm), got {c['f']}")
         cameras[cid] = Camera(name=cid, **vals)
@@ -190,8 +194,13 @@ def parse_project(doc):
                 sensor_errors[cid] = e
     if not cameras:
         raise ProjectFileError("project: 'cameras' is empty; give at least one camera")
+    return cameras, sensors, sensor_errors
 
+
+def _photos(doc: dict, cameras: dict[str, Camera], angle_unit: str) -> tuple[dict[str, Photo], dict[str, Camera]]:
+    """Stage 3: the oriented photos, and the photos given with a camera only (still to be oriented)."""
     photos, unoriented = {}, {}
+    hint = f"(give all six of {', '.join(EO_KEYS)}, or none for a photo still to be oriented)"
     for pid, p in _obj(doc, "photos", "project").items():
         where = f"photos[{json.dumps(pid)}]"
         if not isinstance(p, dict):
@@ -206,19 +215,16 @@ def parse_project(doc):
         if not any(key in p for key in EO_KEYS):  # a photo still to be oriented (space resection)
             unoriented[pid] = cameras[p["camera"]]
             continue
-        vals = {}
-        for key in EO_KEYS:
-            if key not in p:
-                raise ProjectFileError(
-                    f"{where}: missing required key {key!r} (give all six of "
-                    f"{', '.join(EO_KEYS)}, or none for a photo still to be oriented)"
-                )
-            vals[key] = _number(p[key], f"{where}.{key}")
+        vals = _fields(p, EO_KEYS, where, hint)
         try:
             photos[pid] = Photo(cameras[p["camera"]], unit=angle_unit, name=pid, **vals)
         except InputError as e:  # pragma: no cover - values were checked above
             raise ProjectFileError(f"{where}: {e}") from None
+    return photos, unoriented
 
+
+def _points(doc: dict, photo_ids: list[str]) -> dict[str, dict[str, tuple[float, float]]]:
+    """Stage 4: the image coordinates of each point per photo id (optional entry)."""
     points = {}
     for qid, obs in (_obj(doc, "points", "project", required=False) or {}).items():
         where = f"points[{json.dumps(qid)}]"
@@ -227,35 +233,55 @@ def parse_project(doc):
         pts = {}
         for pid, xy in obs.items():
             w = f"{where}[{json.dumps(pid)}]"
-            if pid not in photos and pid not in unoriented:
+            if pid not in photo_ids:
                 raise ProjectFileError(
-                    f"{w}: unknown photo id {json.dumps(pid)} "
-                    f"(photos: {', '.join(map(json.dumps, [*photos, *unoriented]))})"
+                    f"{w}: unknown photo id {json.dumps(pid)} (photos: {', '.join(map(json.dumps, photo_ids))})"
                 )
-            if not isinstance(xy, list) or len(xy) != 2:
-                raise ProjectFileError(f"{w}: expected image coordinates [x, y] in mm, got {json.dumps(xy)}")
-            pts[pid] = (_number(xy[0], f"{w}[0]"), _number(xy[1], f"{w}[1]"))
+            pts[pid] = _vector(xy, 2, w, "image coordinates [x, y] in mm")
         points[qid] = pts
+    return points
 
-    control = {}
-    for qid, xyz in (_obj(doc, "control", "project", required=False) or {}).items():
-        w = f"control[{json.dumps(qid)}]"
-        if not isinstance(xyz, list) or len(xyz) != 3:
-            raise ProjectFileError(f"{w}: expected ground coordinates [X, Y, Z] in m, got {json.dumps(xyz)}")
-        control[qid] = tuple(_number(v, f"{w}[{i}]") for i, v in enumerate(xyz))
 
+def _control(doc: dict) -> dict[str, tuple[float, float, float]]:
+    """Stage 5: the ground coordinates of the control points (optional entry)."""
+    return {
+        qid: _vector(xyz, 3, f"control[{json.dumps(qid)}]", "ground coordinates [X, Y, Z] in m")
+        for qid, xyz in (_obj(doc, "control", "project", required=False) or {}).items()
+    }
+
+
+def _crs(doc: dict) -> str | None:
+    """Stage 6: the coordinate reference system of the ground frame (optional)."""
     crs = doc.get("crs")
     if crs is not None and not isinstance(crs, str):
         raise ProjectFileError(f'crs: expected a string such as "EPSG:32639", got {json.dumps(crs)}')
-    title = doc.get("title", "")
+    return crs
+
+
+def parse_project(doc: object) -> Project:
+    """Build a :class:`Project` from an already parsed JSON document (a dict).
+
+    The entries are read in stages: units, cameras (with their sensors), photos, points,
+    control, crs.
+
+    Raises
+    ------
+    ProjectFileError
+        Naming the first problem found.
+    """
+    if not isinstance(doc, dict):
+        raise ProjectFileError("the project file must hold a JSON object {...} at the top level")
+    angle_unit = _angle_unit(doc)
+    cameras, sensors, sensor_errors = _cameras(doc)
+    photos, unoriented = _photos(doc, cameras, angle_unit)
     return Project(
-        title=str(title),
+        title=str(doc.get("title", "")),
         angle_unit=angle_unit,
         cameras=cameras,
         photos=photos,
-        points=points,
-        control=control,
-        crs=crs,
+        points=_points(doc, [*photos, *unoriented]),
+        control=_control(doc),
+        crs=_crs(doc),
         sensors=sensors,
         raw=doc,
         sensor_errors=sensor_errors,
@@ -263,7 +289,7 @@ def parse_project(doc):
     )
 
 
-def load_project(path):
+def load_project(path: str | os.PathLike) -> Project:
     """Read a project file.
 
     Parameters

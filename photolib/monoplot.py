@@ -21,15 +21,19 @@ above the highest terrain to the first crossing of the surface and refines it, w
 always finds the first visible surface.
 """
 
-import os
-from concurrent.futures import ThreadPoolExecutor
+from __future__ import annotations
+
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
+from ._blocks import block_map, block_starts
+from ._checks import choice, coordinates, errors_mode, finite_number, instance_of, positive_int, positive_number
 from .collinearity import image_ray, ray_point_at_height
 from .dem import DEM
-from .errors import BehindCameraError, ConvergenceError, InputError, OutsideDemError
+from .errors import BehindCameraError, ConvergenceError, OutsideDemError, PhotolibError
 from .orientation import Photo
 
 __all__ = [
@@ -42,11 +46,9 @@ __all__ = [
     "BLOCK",
 ]
 
-#: Rays processed together (bounded memory, cache-friendly temporaries).
+#: Rays processed together (bounded memory, cache-friendly temporaries); the blocks run on
+#: :data:`photolib._blocks.THREADS` threads.
 BLOCK = 65536
-
-#: Threads for independent blocks of rays (default: the machine's cores, at most 4).
-THREADS = min(4, os.cpu_count() or 1)
 
 
 @dataclass
@@ -98,25 +100,16 @@ class MonoplotResult:
     iterations: np.ndarray
     converged: np.ndarray
     status: np.ndarray
-    history: list = field(default_factory=list)
-    errors: dict = field(default_factory=dict)
+    history: list[MonoplotStep] = field(default_factory=list)
+    errors: dict[int, PhotolibError] = field(default_factory=dict)
 
 
-def _check(photo, dem, xy):
-    if not isinstance(photo, Photo):
-        raise InputError(f"expected a photolib Photo, got {type(photo).__name__}")
-    if not isinstance(dem, DEM):
-        raise InputError(f"expected a photolib DEM, got {type(dem).__name__}")
-    try:
-        xy = np.asarray(xy, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("image coordinates must be numeric, shape (N, 2)") from None
-    if xy.ndim == 1:
-        xy = xy[None]
-    if xy.ndim != 2 or xy.shape[1] != 2:
-        raise InputError(f"image coordinates must have shape (N, 2), got {xy.shape}")
-    if not np.all(np.isfinite(xy)):
-        raise InputError("image coordinates contain NaN or infinite values")
+def _check(photo: Photo, dem: DEM, xy: npt.ArrayLike, errors: str) -> np.ndarray:
+    """Both methods' input checks; returns the image coordinates as an (N, 2) array."""
+    instance_of(photo, Photo)
+    instance_of(dem, DEM)
+    errors_mode(errors)
+    xy = coordinates(xy, 2, "image coordinates", rows=True)
     if dem.max_height >= photo.Z0 and dem.min_height >= photo.Z0:
         raise BehindCameraError(
             f"the whole DEM (heights {dem.min_height:.1f}..{dem.max_height:.1f} m) lies at or "
@@ -145,15 +138,15 @@ class _Failures:
         "camera below terrain": (BehindCameraError, "the perspective centre lies below the terrain"),
     }
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.status = np.full(n, "ok", dtype=object)
 
-    def mark(self, idx, why):
+    def mark(self, idx: npt.ArrayLike, why: str) -> None:
         idx = np.atleast_1d(idx)
         sel = idx[self.status[idx] == "ok"]
         self.status[sel] = why
 
-    def errors(self):
+    def errors(self) -> dict[int, PhotolibError]:
         out = {}
         for i in np.flatnonzero(self.status != "ok"):
             cls, msg = self.MESSAGES[self.status[i]]
@@ -161,7 +154,14 @@ class _Failures:
         return out
 
 
-def _finish(ground, method, iterations, fails, history, errors):
+def _finish(
+    ground: np.ndarray,
+    method: str,
+    iterations: np.ndarray,
+    fails: _Failures,
+    history: list[MonoplotStep],
+    errors: str,
+) -> MonoplotResult:
     status = fails.status.astype(str)
     ok = status == "ok"
     ground = ground.copy()
@@ -180,14 +180,16 @@ def _finish(ground, method, iterations, fails, history, errors):
     return result
 
 
-def _rays(photo, xy, fails):
+def _rays(photo: Photo, xy: np.ndarray, fails: _Failures) -> np.ndarray:
     d = image_ray(photo, xy)
     up = d[:, 2] >= -1e-12
     fails.mark(np.flatnonzero(up), "above horizon")
     return d
 
 
-def _first_crossing(dem, C, d, t_start, t_end, step, interpolation):
+def _first_crossing(
+    dem: DEM, C: np.ndarray, d: np.ndarray, t_start: np.ndarray, t_end: np.ndarray, step: float, interpolation: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First t in (t_start, t_end] where the ray C + t d goes below the terrain.
 
     Returns t_above, t_below (the bracket; NaN where no crossing), and ``left`` (True where
@@ -217,10 +219,19 @@ def _first_crossing(dem, C, d, t_start, t_end, step, interpolation):
     return t_above, t_below, left
 
 
-def _refine(dem, C, d, a, b, tol, interpolation, max_steps=60):
+def _refine(
+    dem: DEM,
+    C: np.ndarray,
+    d: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    tol: float,
+    interpolation: str,
+    max_steps: int = 60,
+) -> tuple[np.ndarray, np.ndarray]:
     """Illinois (modified false position) on g(t) = ray height - terrain height, bracket [a, b]."""
 
-    def g(t, idx):
+    def g(t: np.ndarray, idx: np.ndarray) -> np.ndarray:
         P = C + t[:, None] * d[idx]
         return P[:, 2] - dem.height(P[:, 0], P[:, 1], method=interpolation, outside="mask").filled(np.nan)
 
@@ -255,11 +266,49 @@ def _refine(dem, C, d, a, b, tol, interpolation, max_steps=60):
     return t, steps
 
 
-def _t_at_height(C, d, Z):
+def _t_at_height(C: np.ndarray, d: np.ndarray, Z: float) -> np.ndarray:
     return (Z - C[2]) / d[:, 2]
 
 
-def monoplot_robust(photo, dem, xy, *, step=None, tol=0.001, interpolation="bilinear", errors="raise"):
+def _march_start(dem: DEM, C: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, float]:
+    """Where a march down the rays starts: t just above the highest terrain, or at the camera if that is lower.
+
+    Returns the ray parameters t (>= 0) and the start height, m.
+    """
+    z_top = min(dem.max_height + 1.0, C[2])
+    return np.maximum(_t_at_height(C, d, z_top), 0.0), z_top
+
+
+def _in_blocks(
+    func: Callable[..., MonoplotResult], photo: Photo, dem: DEM, xy: np.ndarray, errors: str, **kwargs: object
+) -> MonoplotResult:
+    """Run ``func`` on blocks of :data:`BLOCK` rays, on a few threads (NumPy releases the GIL)."""
+    block = BLOCK
+    parts = block_map(
+        lambda s: func(photo, dem, xy[s : s + block], errors="flag", **kwargs), block_starts(xy.shape[0], block)
+    )
+    fails = _Failures(xy.shape[0])
+    fails.status = np.concatenate([p.status for p in parts]).astype(object)
+    return _finish(
+        np.concatenate([p.ground for p in parts]),
+        parts[0].method,
+        np.concatenate([p.iterations for p in parts]),
+        fails,
+        [],
+        errors,
+    )
+
+
+def monoplot_robust(
+    photo: Photo,
+    dem: DEM,
+    xy: npt.ArrayLike,
+    *,
+    step: float | None = None,
+    tol: float = 0.001,
+    interpolation: str = "bilinear",
+    errors: str = "raise",
+) -> MonoplotResult:
     """Monoplotting by marching along the ray to the first surface crossing.
 
     Each ray is followed from the perspective centre's side -- from the height just above
@@ -297,13 +346,12 @@ def monoplot_robust(photo, dem, xy, *, step=None, tol=0.001, interpolation="bili
     OutsideDemError
         The ray leaves the DEM before it reaches the terrain.
     """
-    xy = _check(photo, dem, xy)
+    xy = _check(photo, dem, xy, errors)
     n = xy.shape[0]
     if n > BLOCK:
-        return _blocks(monoplot_robust, photo, dem, xy, errors, step=step, tol=tol, interpolation=interpolation)
-    step = 0.5 * dem.cell_size if step is None else float(step)
-    if not step > 0:
-        raise InputError(f"step must be positive (m), got {step}")
+        return _in_blocks(monoplot_robust, photo, dem, xy, errors, step=step, tol=tol, interpolation=interpolation)
+    step = 0.5 * dem.cell_size if step is None else positive_number(step, "step", unit="m")
+    tol = positive_number(tol, "tol", unit="m")
     fails = _Failures(n)
     C = photo.centre
     d = _rays(photo, xy, fails)
@@ -312,8 +360,7 @@ def monoplot_robust(photo, dem, xy, *, step=None, tol=0.001, interpolation="bili
     iterations = np.zeros(n, dtype=int)
     if ok.size:
         dd = d[ok]
-        z_top = min(dem.max_height + 1.0, C[2])
-        t0 = np.maximum(_t_at_height(C, dd, z_top), 0.0)
+        t0, z_top = _march_start(dem, C, dd)
         t1 = _t_at_height(C, dd, dem.min_height - 1.0)
         if z_top == C[2]:  # camera among the hills: is it above the terrain where it stands?
             h = dem.height(C[0], C[1], method=interpolation, outside="mask")
@@ -334,19 +381,114 @@ def monoplot_robust(photo, dem, xy, *, step=None, tol=0.001, interpolation="bili
     return _finish(ground, "robust", iterations, fails, [], errors)
 
 
-def monoplot_lecture(
-    photo,
-    dem,
-    xy,
+def _lecture_step(
+    n: int, active: np.ndarray, P: np.ndarray, hz: np.ndarray, dxy: np.ndarray, dz: np.ndarray
+) -> MonoplotStep:
+    """One pass of the loop for the history: the ``active`` rays' values, NaN for the others."""
+    step = MonoplotStep(
+        on_ray=np.full((n, 3), np.nan),
+        on_dem=np.full((n, 3), np.nan),
+        change_xy=np.full(n, np.nan),
+        change_z=np.full(n, np.nan),
+    )
+    step.on_ray[active] = P
+    step.on_dem[active] = np.column_stack([P[:, :2], hz])
+    step.change_xy[active], step.change_z[active] = dxy, dz
+    return step
+
+
+def _lecture_passes(
+    photo: Photo,
+    dem: DEM,
+    d: np.ndarray,
+    fails: _Failures,
+    Z0: float,
     *,
-    start_height=None,
-    tol=0.001,
-    max_iter=50,
-    interpolation="bilinear",
-    history=None,
-    check_visibility=True,
-    errors="raise",
-):
+    tol: float,
+    max_iter: int,
+    interpolation: str,
+    keep: bool,
+) -> tuple[np.ndarray, np.ndarray, list[MonoplotStep]]:
+    """The lecture's loop for the rays ``d`` still "ok" in ``fails``, from the plane at height ``Z0``.
+
+    Marks the rays that leave the DEM, oscillate or do not converge; returns the ground points,
+    the passes per ray and (with ``keep``) the history.
+    """
+    n = d.shape[0]
+    C = photo.centre
+    iterations = np.zeros(n, dtype=int)
+    steps = []
+    ground = np.full((n, 3), np.nan)
+    # the rays still iterating, kept compact (their original indices in `active`)
+    active = np.flatnonzero(fails.status == "ok")
+    da = d[active]
+    Z = np.full(active.size, Z0)
+    prev_xy = np.full((active.size, 2), np.inf)
+    prev_dz = np.full(active.size, np.inf)
+    growing = np.zeros(active.size, dtype=int)
+    z_cap = C[2] - 1e-6  # a pass above the camera would turn the ray around
+    for it in range(1, max_iter + 1):
+        if active.size == 0:
+            break
+        P = ray_point_at_height(C, da, np.minimum(Z, z_cap), name=photo.name)
+        h = dem.height(P[:, 0], P[:, 1], method=interpolation, outside="mask")
+        out = np.ma.getmaskarray(h)
+        hz = np.ma.getdata(h)
+        dxy = np.hypot(P[:, 0] - prev_xy[:, 0], P[:, 1] - prev_xy[:, 1])
+        dz = np.abs(hz - P[:, 2])
+        if keep:
+            steps.append(_lecture_step(n, active, P, hz, dxy, dz))
+        done = ~out & (dxy < tol) & (dz < tol)
+        # oscillation / divergence: |dZ| not shrinking for three passes in a row
+        growing = np.where(dz < 0.95 * prev_dz, 0, growing + 1)
+        osc = ~out & ~done & (growing >= 3)
+        stop = out | done | osc
+        if np.any(stop):
+            fin = active[stop]
+            iterations[fin] = it
+            ground[fin, :2] = P[stop, :2]
+            ground[fin, 2] = hz[stop]
+            fails.mark(active[out], "outside DEM")
+            fails.mark(active[osc], "oscillating")
+            go = ~stop
+            active, da, P, hz, dz, growing = active[go], da[go], P[go], hz[go], dz[go], growing[go]
+        prev_xy = P[:, :2]
+        prev_dz = dz
+        Z = hz
+    iterations[active] = max_iter
+    fails.mark(active, "no convergence")
+    return ground, iterations, steps
+
+
+def _mark_hidden(
+    dem: DEM, C: np.ndarray, d: np.ndarray, ground: np.ndarray, fails: _Failures, tol: float, interpolation: str
+) -> None:
+    """Mark the converged points that the ray meets the terrain before ("hidden surface")."""
+    conv = np.flatnonzero(fails.status == "ok")
+    if conv.size == 0:
+        return
+    dd = d[conv]
+    t_pt = np.einsum("ij,ij->i", ground[conv] - C, dd)
+    t0, _ = _march_start(dem, C, dd)
+    # a crossing more than a few tolerances before the point means the point is hidden
+    t_end = t_pt - np.maximum(10 * tol, 0.05 * dem.cell_size) / np.abs(dd[:, 2]).clip(0.05)
+    _, tb, _ = _first_crossing(dem, C, dd, t0, np.maximum(t_end, t0), 0.5 * dem.cell_size, interpolation)
+    fails.mark(conv[np.isfinite(tb)], "hidden surface")
+
+
+def monoplot_lecture(
+    photo: Photo,
+    dem: DEM,
+    xy: npt.ArrayLike,
+    *,
+    tol: float = 0.001,
+    max_iter: int = 50,
+    start_height: float | None = None,
+    interpolation: str = "bilinear",
+    history: bool | None = None,
+    check_visibility: bool = True,
+    errors: str = "raise",
+) -> MonoplotResult:
     """Monoplotting by the lecture's iteration between inverse collinearity and the DEM.
 
     Parameters
@@ -355,12 +497,12 @@ def monoplot_lecture(
     dem : DEM
     xy : array_like, shape (N, 2) or (2,)
         Image coordinates, mm.
-    start_height : float, optional
-        Height of the first plane, m (default: the DEM's mean height, as the lecture).
     tol : float
         Stop when the planimetric and the height change are both below ``tol`` m (0.001).
     max_iter : int
         Iteration limit.
+    start_height : float, optional
+        Height of the first plane, m (default: the DEM's mean height, as the lecture).
     interpolation : {"bilinear", "bicubic", "nearest"}
         DEM interpolation.
     history : bool, optional
@@ -385,11 +527,11 @@ def monoplot_lecture(
     BehindCameraError
         A ray at or above the horizon.
     """
-    xy = _check(photo, dem, xy)
+    xy = _check(photo, dem, xy, errors)
     n = xy.shape[0]
     keep = (n <= 1000) if history is None else bool(history)
     if n > BLOCK and not keep:
-        return _blocks(
+        return _in_blocks(
             monoplot_lecture,
             photo,
             dem,
@@ -402,112 +544,29 @@ def monoplot_lecture(
             history=False,
             check_visibility=check_visibility,
         )
-    if int(max_iter) < 1 or not tol > 0:
-        raise InputError("max_iter must be at least 1 and tol positive")
-    Z0 = dem.mean_height if start_height is None else float(start_height)
+    max_iter = positive_int(max_iter, "max_iter")
+    tol = positive_number(tol, "tol", unit="m")
+    Z0 = dem.mean_height if start_height is None else finite_number(start_height, "start_height", unit="m")
     if not Z0 < photo.Z0:
         raise BehindCameraError(f"the start height {Z0:.3f} m is not below the camera (Z0 = {photo.Z0} m)")
     fails = _Failures(n)
-    C = photo.centre
     d = _rays(photo, xy, fails)
-    iterations = np.zeros(n, dtype=int)
-    steps = []
-    ground = np.full((n, 3), np.nan)
-    # the rays still iterating, kept compact (their original indices in `active`)
-    active = np.flatnonzero(fails.status == "ok")
-    da = d[active]
-    Z = np.full(active.size, Z0)
-    prev_xy = np.full((active.size, 2), np.inf)
-    prev_dz = np.full(active.size, np.inf)
-    growing = np.zeros(active.size, dtype=int)
-    z_cap = C[2] - 1e-6  # a pass above the camera would turn the ray around
-    for it in range(1, int(max_iter) + 1):
-        if active.size == 0:
-            break
-        P = ray_point_at_height(C, da, np.minimum(Z, z_cap), name=photo.name)
-        h = dem.height(P[:, 0], P[:, 1], method=interpolation, outside="mask")
-        out = np.ma.getmaskarray(h)
-        hz = np.ma.getdata(h)
-        dxy = np.hypot(P[:, 0] - prev_xy[:, 0], P[:, 1] - prev_xy[:, 1])
-        dz = np.abs(hz - P[:, 2])
-        if keep:
-            step = MonoplotStep(
-                on_ray=np.full((n, 3), np.nan),
-                on_dem=np.full((n, 3), np.nan),
-                change_xy=np.full(n, np.nan),
-                change_z=np.full(n, np.nan),
-            )
-            step.on_ray[active] = P
-            step.on_dem[active] = np.column_stack([P[:, :2], hz])
-            step.change_xy[active], step.change_z[active] = dxy, dz
-            steps.append(step)
-        done = ~out & (dxy < tol) & (dz < tol)
-        # oscillation / divergence: |dZ| not shrinking for three passes in a row
-        growing = np.where(dz < 0.95 * prev_dz, 0, growing + 1)
-        osc = ~out & ~done & (growing >= 3)
-        stop = out | done | osc
-        if np.any(stop):
-            fin = active[stop]
-            iterations[fin] = it
-            ground[fin, :2] = P[stop, :2]
-            ground[fin, 2] = hz[stop]
-            fails.mark(active[out], "outside DEM")
-            fails.mark(active[osc], "oscillating")
-            go = ~stop
-            active, da, P, hz, dz, growing = active[go], da[go], P[go], hz[go], dz[go], growing[go]
-        prev_xy = P[:, :2]
-        prev_dz = dz
-        Z = hz
-    iterations[active] = int(max_iter)
-    fails.mark(active, "no convergence")
+    ground, iterations, steps = _lecture_passes(
+        photo, dem, d, fails, Z0, tol=tol, max_iter=max_iter, interpolation=interpolation, keep=keep
+    )
     if check_visibility:
-        conv = np.flatnonzero(fails.status == "ok")
-        if conv.size:
-            dd = d[conv]
-            t_pt = np.einsum("ij,ij->i", ground[conv] - C, dd)
-            z_top = min(dem.max_height + 1.0, C[2])
-            t0 = np.maximum(_t_at_height(C, dd, z_top), 0.0)
-            # a crossing more than a few tolerances before the point means the point is hidden
-            t_end = t_pt - np.maximum(10 * tol, 0.05 * dem.cell_size) / np.abs(dd[:, 2]).clip(0.05)
-            _, tb, _ = _first_crossing(dem, C, dd, t0, np.maximum(t_end, t0), 0.5 * dem.cell_size, interpolation)
-            fails.mark(conv[np.isfinite(tb)], "hidden surface")
+        _mark_hidden(dem, photo.centre, d, ground, fails, tol, interpolation)
     return _finish(ground, "lecture", iterations, fails, steps, errors)
 
 
-def _blocks(func, photo, dem, xy, errors, **kwargs):
-    """Run ``func`` block by block, on up to :data:`THREADS` threads (NumPy releases the GIL)."""
-    starts = range(0, xy.shape[0], BLOCK)
-
-    def work(s):
-        return func(photo, dem, xy[s : s + BLOCK], errors="flag", **kwargs)
-
-    if THREADS > 1 and len(starts) > 1:
-        with ThreadPoolExecutor(max_workers=THREADS) as pool:
-            parts = list(pool.map(work, starts))
-    else:
-        parts = [work(s) for s in starts]
-    fails = _Failures(xy.shape[0])
-    fails.status = np.concatenate([p.status for p in parts]).astype(object)
-    return _finish(
-        np.concatenate([p.ground for p in parts]),
-        parts[0].method,
-        np.concatenate([p.iterations for p in parts]),
-        fails,
-        [],
-        errors,
-    )
-
-
-def monoplot(photo, dem, xy, method="lecture", **kwargs):
+def monoplot(photo: Photo, dem: DEM, xy: npt.ArrayLike, method: str = "lecture", **kwargs: object) -> MonoplotResult:
     """Monoplot image points with ``method="lecture"`` (:func:`monoplot_lecture`) or ``"robust"``."""
-    if method == "lecture":
+    if choice(method, "method", ("lecture", "robust")) == "lecture":
         return monoplot_lecture(photo, dem, xy, **kwargs)
-    if method == "robust":
-        return monoplot_robust(photo, dem, xy, **kwargs)
-    raise InputError(f"method must be 'lecture' or 'robust', got {method!r}")
+    return monoplot_robust(photo, dem, xy, **kwargs)
 
 
-def lecture_convergence_factor(photo, dem, ground):
+def lecture_convergence_factor(photo: Photo, dem: DEM, ground: npt.ArrayLike) -> np.ma.MaskedArray:
     """Contraction factor k of the lecture loop at ground points (it converges where k < 1).
 
     k = |dh/dX dx + dh/dY dy| / |dz| for the unit ray direction (dx, dy, dz) towards the

@@ -7,24 +7,17 @@ input on construction, so the formulas downstream never see a NaN or a zero foca
 length.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._checks import finite_number, instance_of
 from .errors import InputError
-from .rotation import rotation_matrix, to_radians
+from .rotation import angle_unit, rotation_matrix, to_radians
 
 __all__ = ["Camera", "Photo"]
-
-
-def _finite(name, value, *, what):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{what}: {name} must be a number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise InputError(f"{what}: {name} must be a finite number, got {v}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -51,10 +44,10 @@ class Camera:
     f: float
     name: str = "camera"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         what = f"camera {self.name!r}"
         for key in ("x0", "y0", "f"):
-            object.__setattr__(self, key, _finite(key, getattr(self, key), what=what))
+            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what))
         if self.f <= 0:
             raise InputError(
                 f"{what}: focal length f must be positive (mm), got {self.f}; "
@@ -107,14 +100,12 @@ class Photo:
     name: str = "photo"
     M: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         what = f"photo {self.name!r}"
-        if not isinstance(self.camera, Camera):
-            raise InputError(f"{what}: camera must be a photolib Camera, got {type(self.camera).__name__}")
+        instance_of(self.camera, Camera, "camera", what=what)
         for key in ("omega", "phi", "kappa", "X0", "Y0", "Z0"):
-            object.__setattr__(self, key, _finite(key, getattr(self, key), what=what))
-        if self.unit not in ("deg", "rad"):
-            raise InputError(f"{what}: angle unit must be 'deg' or 'rad', got {self.unit!r}")
+            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what))
+        angle_unit(self.unit, what=what)
         for key in ("omega", "phi", "kappa"):
             object.__setattr__(self, key, float(to_radians(getattr(self, key), self.unit)))
         object.__setattr__(self, "unit", "rad")
@@ -123,21 +114,21 @@ class Photo:
         object.__setattr__(self, "M", M)
 
     @property
-    def R(self):
+    def R(self) -> np.ndarray:
         """Image-to-object rotation ``M.T``, shape (3, 3)."""
         return self.M.T
 
     @property
-    def centre(self):
+    def centre(self) -> np.ndarray:
         """Perspective centre (X0, Y0, Z0), m, shape (3,)."""
         return np.array([self.X0, self.Y0, self.Z0])
 
     @property
-    def angles_deg(self):
+    def angles_deg(self) -> tuple[float, float, float]:
         """(omega, phi, kappa) in degrees."""
         return tuple(float(np.rad2deg(a)) for a in (self.omega, self.phi, self.kappa))
 
-    def replace(self, **changes):
+    def replace(self, **changes: object) -> Photo:
         """A copy with some exterior-orientation values changed (angles in ``unit``, default degrees)."""
         unit = changes.pop("unit", "deg")
         values = dict(

@@ -15,12 +15,21 @@ k = sqrt(chi2.ppf(p, 3)), e.g. k = 2.796 for p = 0.95.
 pair (the *normal case*), the reference against which a real adjustment is judged.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 from scipy.stats import chi2, norm
 
+from ._checks import choice, coordinates, positive_int, positive_numbers
+from ._checks import probability as check_probability
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from .intersection import CollinearityIntersection
 
 __all__ = [
     "ErrorEllipsoid",
@@ -66,26 +75,26 @@ class ErrorEllipsoid:
     axes: np.ndarray
     directions: np.ndarray
     covariance: np.ndarray
-    probability: float
+    probability: float | None
     scale: float
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, ...]:
         """Batch shape ``...`` (``()`` for a single ellipsoid)."""
         return self.axes.shape[:-1]
 
     @property
-    def sigma(self):
+    def sigma(self) -> np.ndarray:
         """k (sigma_X, sigma_Y, sigma_Z), m, shape (..., 3): the half-extent of the ellipsoid along X, Y, Z."""
         return self.scale * np.sqrt(np.einsum("...ii->...i", self.covariance))
 
     @property
-    def major_inclination(self):
+    def major_inclination(self) -> np.ndarray:
         """Angle of the largest axis above the horizontal XY plane, degrees in [0, 90], shape (...)."""
         dz = np.abs(self.directions[..., 2, 0])
         return np.degrees(np.arcsin(np.clip(dz, 0.0, 1.0)))
 
-    def contains(self, points, centre=None):
+    def contains(self, points: npt.ArrayLike, centre: npt.ArrayLike | None = None) -> np.ndarray:
         """Whether points lie inside (or on) the ellipsoid.
 
         Parameters
@@ -110,7 +119,7 @@ class ErrorEllipsoid:
         y = np.einsum("...ji,...mj->...mi", self.directions, d) / self.axes[..., None, :]
         return np.einsum("...i,...i->...", y, y) <= 1.0
 
-    def surface(self, n=24, centre=None):
+    def surface(self, n: int = 24, centre: npt.ArrayLike | None = None) -> np.ndarray:
         """Points on the ellipsoid's surface, for plotting (e.g. ``Axes3D.plot_surface``).
 
         Parameters
@@ -137,7 +146,7 @@ class ErrorEllipsoid:
         pts = np.einsum("...ij,abj->...abi", scaled, sphere)
         return pts + _centre(centre, self.shape)[..., None, None, :]
 
-    def outline(self, plane="XY", n=181, centre=None):
+    def outline(self, plane: str = "XY", n: int = 181, centre: npt.ArrayLike | None = None) -> np.ndarray:
         """Outline of the ellipsoid seen along a coordinate axis (its orthogonal projection).
 
         The projection of the ellipsoid onto a coordinate plane is the ellipse of the 2 x 2
@@ -159,10 +168,8 @@ class ErrorEllipsoid:
         points : ndarray, shape (..., n, 2)
             Coordinates in the plane, m.
         """
-        if plane not in _PLANES:
-            raise InputError(f"plane must be one of {sorted(_PLANES)}, got {plane!r}")
+        i, j = _PLANES[choice(plane, "plane", tuple(_PLANES))]
         n = _check_n(n, 3)
-        i, j = _PLANES[plane]
         sub = self.covariance[..., [i, j], :][..., :, [i, j]]
         lam, vec = np.linalg.eigh(sub)
         lam = np.clip(lam, 0.0, None)
@@ -174,28 +181,30 @@ class ErrorEllipsoid:
         return pts + c[..., None, :]
 
 
-def _check_n(n, minimum):
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < minimum:
+def _check_n(n: object, minimum: int) -> int:
+    """A number of mesh points: a whole number >= ``minimum``."""
+    n = positive_int(n, "n")
+    if n < minimum:
         raise InputError(f"n must be an integer >= {minimum}, got {n!r}")
-    return int(n)
+    return n
 
 
-def _centre(centre, shape):
+def _centre(centre: npt.ArrayLike | None, shape: tuple[int, ...]) -> np.ndarray:
     if centre is None:
         return np.zeros(shape + (3,))
-    try:
-        c = np.asarray(centre, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("centre must be numeric, shape (..., 3)") from None
-    if c.ndim == 0 or c.shape[-1] != 3 or not np.all(np.isfinite(c)):
-        raise InputError(f"centre must be finite with shape (..., 3), got shape {c.shape}")
+    c = coordinates(centre, 3, "centre")
     try:
         return np.broadcast_to(c, shape + (3,))
     except ValueError:
         raise InputError(f"centre of shape {c.shape} does not fit ellipsoids of batch shape {shape}") from None
 
 
-def _check_covariance(covariance):
+def _first(mask: np.ndarray) -> tuple[int, ...]:
+    """Index of the first True in a batch mask (``()`` for a single matrix)."""
+    return tuple(int(i) for i in np.argwhere(mask)[0]) if mask.ndim else ()
+
+
+def _check_covariance(covariance: npt.ArrayLike) -> np.ndarray:
     try:
         C = np.array(covariance, dtype=float)
     except (TypeError, ValueError):
@@ -215,16 +224,16 @@ def _check_covariance(covariance):
     asym = np.abs(C - Ct).max(axis=(-2, -1))
     bad = asym > SYMMETRY_TOLERANCE * size
     if np.any(bad):
-        k = tuple(np.argwhere(bad)[0]) if bad.ndim else ()
+        k = _first(bad)
         raise InputError(
             f"covariance is not symmetric (largest |C - C^T| = {float(asym[k]):.3g} against "
-            f"max |C| = {float(size[k]):.3g}, at index {[int(i) for i in k]}); a covariance matrix must equal "
+            f"max |C| = {float(size[k]):.3g}, at index {list(k)}); a covariance matrix must equal "
             "its transpose"
         )
     return 0.5 * (C + Ct)
 
 
-def error_ellipsoid(covariance, probability=None):
+def error_ellipsoid(covariance: npt.ArrayLike, probability: float | None = None) -> ErrorEllipsoid:
     """Semi-axes and axis directions of the error ellipsoid of a 3 x 3 covariance matrix.
 
     The semi-axes are k sqrt(lambda_i), lambda_i the eigenvalues of the covariance, along its
@@ -273,22 +282,16 @@ def error_ellipsoid(covariance, probability=None):
     if probability is None:
         scale = 1.0
     else:
-        try:
-            p = float(probability)
-        except (TypeError, ValueError):
-            raise InputError(f"probability must be a number in (0, 1), got {probability!r}") from None
-        if not 0.0 < p < 1.0:
-            raise InputError(f"probability must lie strictly between 0 and 1 (e.g. 0.95), got {p}")
-        probability = p
-        scale = float(np.sqrt(chi2.ppf(p, 3)))
+        probability = check_probability(probability)
+        scale = float(np.sqrt(chi2.ppf(probability, 3)))
     lam, vec = np.linalg.eigh(C)  # ascending
     lam, vec = lam[..., ::-1], vec[..., :, ::-1]  # descending
     small = lam[..., -1] <= 3 * np.finfo(float).eps * lam[..., 0]
     if np.any(small):
-        k = tuple(np.argwhere(small)[0]) if small.ndim else ()
+        k = _first(small)
         raise InputError(
             f"covariance is not positive definite (eigenvalues {np.round(lam[k], 12).tolist()} m^2, "
-            f"at index {[int(i) for i in k]}); every direction must have a positive variance -- a singular "
+            f"at index {list(k)}); every direction must have a positive variance -- a singular "
             "covariance means the point is not determined in some direction"
         )
     # sign convention: the largest-magnitude component of each axis direction is positive
@@ -297,7 +300,7 @@ def error_ellipsoid(covariance, probability=None):
     return ErrorEllipsoid(axes=scale * np.sqrt(lam), directions=vec, covariance=C, probability=probability, scale=scale)
 
 
-def prior_covariance(result):
+def prior_covariance(result: CollinearityIntersection) -> np.ndarray:
     """A-priori covariance sigma0_prior^2 (A^T P A)^-1 of intersected points.
 
     The a-posteriori ``result.covariance`` scales the cofactor matrix with the estimated
@@ -322,7 +325,9 @@ def prior_covariance(result):
     return s**2 * Q
 
 
-def minimal_detectable_blunder(result, *, power=0.8, weights=None):
+def minimal_detectable_blunder(
+    result: CollinearityIntersection, *, power: float = 0.8, weights: npt.ArrayLike | None = None
+) -> np.ndarray:
     """Baarda's minimal detectable blunder of every image coordinate (internal reliability).
 
     A blunder nabla in observation i changes its residual by r_i nabla only (r_i its redundancy
@@ -366,12 +371,7 @@ def minimal_detectable_blunder(result, *, power=0.8, weights=None):
         s0, crit = float(result.sigma0_prior), float(result.w_critical)
     except AttributeError:
         raise InputError(f"expected a CollinearityIntersection result, got {type(result).__name__}") from None
-    try:
-        pw = float(power)
-    except (TypeError, ValueError):
-        raise InputError(f"power must be a number in (0, 1), got {power!r}") from None
-    if not 0.0 < pw < 1.0:
-        raise InputError(f"power must lie strictly between 0 and 1 (e.g. 0.8), got {pw}")
+    pw = check_probability(power, "power")
     m = rn.shape[-1]
     if weights is None:
         p = np.ones(m)
@@ -409,31 +409,25 @@ class NormalCasePrecision:
         B/H.
     """
 
-    sigma_XY: object
-    sigma_Z: object
-    sigma_parallax: object
-    image_scale: object
-    base_height_ratio: object
+    sigma_XY: float | np.ndarray
+    sigma_Z: float | np.ndarray
+    sigma_parallax: float | np.ndarray
+    image_scale: float | np.ndarray
+    base_height_ratio: float | np.ndarray
 
 
-def _positive(name, value, unit, *, allow_zero=False):
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number ({unit}), got {value!r}") from None
-    ok = np.isfinite(v) & ((v >= 0) if allow_zero else (v > 0))
-    if not np.all(ok):
-        bad = v[~ok] if v.ndim else v
-        need = "non-negative" if allow_zero else "positive"
-        raise InputError(f"{name} must be {need} and finite ({unit}), got {np.ravel(bad)[0]!r}")
-    return v
-
-
-def _out(a):
+def _out(a: np.ndarray) -> float | np.ndarray:
     return float(a) if np.ndim(a) == 0 else a
 
 
-def normal_case_precision(H, B, f, sigma_image, *, sigma_parallax=None):
+def normal_case_precision(
+    H: npt.ArrayLike,
+    B: npt.ArrayLike,
+    f: npt.ArrayLike,
+    sigma_image: npt.ArrayLike,
+    *,
+    sigma_parallax: npt.ArrayLike | None = None,
+) -> NormalCasePrecision:
     """Textbook precision of a point intersected from a vertical stereo pair (normal case).
 
     In the normal case both photos are vertical, taken from the same height H above the
@@ -494,14 +488,14 @@ def normal_case_precision(H, B, f, sigma_image, *, sigma_parallax=None):
     >>> print(np.round(normal_case_precision(1390.0, [417.0, 834.0, 1390.0], 152.14, 0.005).sigma_Z, 4))
     [0.2153 0.1077 0.0646]
     """
-    H = _positive("flying height H", H, "m")
-    B = _positive("air base B", B, "m")
-    f = _positive("focal length f", f, "mm")
-    s = _positive("sigma_image", sigma_image, "mm", allow_zero=True)
+    H = positive_numbers(H, "flying height H", unit="m")
+    B = positive_numbers(B, "air base B", unit="m")
+    f = positive_numbers(f, "focal length f", unit="mm")
+    s = positive_numbers(sigma_image, "sigma_image", unit="mm", allow_zero=True)
     spx = (
         np.sqrt(2.0) * s
         if sigma_parallax is None
-        else _positive("sigma_parallax", sigma_parallax, "mm", allow_zero=True)
+        else positive_numbers(sigma_parallax, "sigma_parallax", unit="mm", allow_zero=True)
     )
     try:
         H, B, f, s, spx = np.broadcast_arrays(H, B, f, s, spx)

@@ -5,12 +5,17 @@ Everything here returns or prints deterministic text (no ``np.float64(...)`` rep
 ``-0.0``), so that notebook outputs are stable under nbval.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["fmt", "csv_number", "matrix_text", "show", "SlideComparison", "compare_with_slide", "printed_decimals"]
 
 
-def fmt(value, decimals=4):
+def fmt(value: float, decimals: int = 4) -> str:
     """A number with a fixed number of decimals and never a negative zero.
 
     Examples
@@ -27,7 +32,7 @@ def fmt(value, decimals=4):
     return text
 
 
-def csv_number(value, decimals):
+def csv_number(value: float | None, decimals: int) -> str:
     """A number for a CSV cell: :func:`fmt`, or an empty cell for None, NaN or infinity.
 
     Examples
@@ -40,7 +45,7 @@ def csv_number(value, decimals):
     return fmt(value, decimals)
 
 
-def matrix_text(a, decimals=4, width=None):
+def matrix_text(a: npt.ArrayLike, decimals: int = 4, width: int | None = None) -> str:
     """A 1-D or 2-D array as aligned text with fixed decimals.
 
     Examples
@@ -55,7 +60,7 @@ def matrix_text(a, decimals=4, width=None):
     return "\n".join("[ " + "  ".join(c.rjust(w) for c in row) + " ]" for row in cells)
 
 
-def show(label, a, decimals=4):
+def show(label: str, a: npt.ArrayLike, decimals: int = 4) -> None:
     """Print ``label`` and the array ``a`` as aligned fixed-precision text."""
     a = np.asarray(a, dtype=float)
     if a.ndim == 0:
@@ -67,7 +72,7 @@ def show(label, a, decimals=4):
         print(matrix_text(a, decimals))
 
 
-def printed_decimals(text):
+def printed_decimals(text: object) -> int:
     """Number of decimals of a number as printed, e.g. ``"-0.00999"`` -> 5."""
     text = str(text).strip()
     return len(text.split(".")[1]) if "." in text else 0
@@ -84,17 +89,17 @@ class SlideComparison:
         Whether each computed value, rounded to the printed decimals, equals the printed value.
     """
 
-    def __init__(self, title, rows):
+    def __init__(self, title: str, rows: list[tuple[str, float, str, float, bool]]) -> None:
         self.title = title
         self.rows = rows
         self.agrees = np.array([r[4] for r in rows])
 
     @property
-    def all_agree(self):
+    def all_agree(self) -> bool:
         """True when every entry agrees with the slide at the slide's precision."""
         return bool(self.agrees.all())
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         head = ("entry", "computed", "slide", "difference", "")
         body = []
         for label, c, p, d, ok in self.rows:
@@ -118,7 +123,13 @@ class SlideComparison:
         return "\n".join(lines)
 
 
-def compare_with_slide(computed, printed, labels=None, title="", slack=0):
+def compare_with_slide(
+    computed: npt.ArrayLike,
+    printed: Sequence,
+    labels: Sequence[str] | None = None,
+    title: str = "",
+    slack: int = 0,
+) -> SlideComparison:
     """Compare computed numbers with the slide's printed ones, at the printed precision.
 
     Parameters

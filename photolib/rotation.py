@@ -18,16 +18,42 @@ omega = 2 deg, phi = 3 deg, kappa = 6.1 deg pins this convention.
 Angles are never guessed: every function takes ``unit="deg"`` or ``unit="rad"``.
 """
 
+from __future__ import annotations
+
 import numpy as np
+import numpy.typing as npt
 
 from .errors import InputError
 
-__all__ = ["to_radians", "R1", "R2", "R3", "rotation_matrix", "angles_from_matrix"]
+__all__ = ["ANGLE_UNITS", "angle_unit", "to_radians", "R1", "R2", "R3", "rotation_matrix", "angles_from_matrix"]
 
-_UNITS = ("deg", "rad")
+#: The angle units every function here takes explicitly.
+ANGLE_UNITS = ("deg", "rad")
 
 
-def to_radians(angle, unit):
+def angle_unit(unit: object, *, what: str | None = None) -> str:
+    """Return ``unit`` if it is ``"deg"`` or ``"rad"``, else raise :class:`~photolib.errors.InputError`.
+
+    Parameters
+    ----------
+    unit : object
+        The unit as given.
+    what : str, optional
+        Where it came from (e.g. ``"photo '1'"``), put before the message.
+
+    Examples
+    --------
+    >>> angle_unit("grad", what="photo '1'")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: photo '1': angle unit must be 'deg' or 'rad', got 'grad'
+    """
+    if not isinstance(unit, str) or unit not in ANGLE_UNITS:
+        raise InputError(f"{what + ': ' if what else ''}angle unit must be 'deg' or 'rad', got {unit!r}")
+    return unit
+
+
+def to_radians(angle: npt.ArrayLike, unit: str) -> np.ndarray:
     """Convert an angle (scalar or array) given in ``unit`` to radians.
 
     Parameters
@@ -47,19 +73,24 @@ def to_radians(angle, unit):
     >>> float(to_radians(180, "deg"))
     3.141592653589793
     """
-    if unit not in _UNITS:
-        raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
+    angle_unit(unit)
     a = np.asarray(angle, dtype=float)
     if not np.all(np.isfinite(a)):
         raise InputError("rotation angles must be finite numbers (got NaN or infinity)")
     return np.deg2rad(a) if unit == "deg" else a
 
 
-def _stack(rows):
+def _stack(rows: list) -> np.ndarray:
     return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-def R1(omega, unit):
+def _trig(angle: npt.ArrayLike, unit: str) -> tuple[np.ndarray, ...]:
+    """cos, sin, one and zero of the angle(s), the entries of an elementary rotation."""
+    a = to_radians(angle, unit)
+    return np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+
+
+def R1(omega: npt.ArrayLike, unit: str) -> np.ndarray:
     """Primary rotation R1(omega) about the x axis, shape ``(..., 3, 3)``.
 
     Parameters
@@ -69,12 +100,11 @@ def R1(omega, unit):
     unit : {"deg", "rad"}
         Unit of ``omega``.
     """
-    w = to_radians(omega, unit)
-    c, s, o, z = np.cos(w), np.sin(w), np.ones_like(w), np.zeros_like(w)
+    c, s, o, z = _trig(omega, unit)
     return _stack([[o, z, z], [z, c, s], [z, -s, c]])
 
 
-def R2(phi, unit):
+def R2(phi: npt.ArrayLike, unit: str) -> np.ndarray:
     """Secondary rotation R2(phi) about the once-rotated y axis, shape ``(..., 3, 3)``.
 
     Parameters
@@ -84,12 +114,11 @@ def R2(phi, unit):
     unit : {"deg", "rad"}
         Unit of ``phi``.
     """
-    p = to_radians(phi, unit)
-    c, s, o, z = np.cos(p), np.sin(p), np.ones_like(p), np.zeros_like(p)
+    c, s, o, z = _trig(phi, unit)
     return _stack([[c, z, -s], [z, o, z], [s, z, c]])
 
 
-def R3(kappa, unit):
+def R3(kappa: npt.ArrayLike, unit: str) -> np.ndarray:
     """Tertiary rotation R3(kappa) about the twice-rotated z axis, shape ``(..., 3, 3)``.
 
     Parameters
@@ -99,12 +128,11 @@ def R3(kappa, unit):
     unit : {"deg", "rad"}
         Unit of ``kappa``.
     """
-    k = to_radians(kappa, unit)
-    c, s, o, z = np.cos(k), np.sin(k), np.ones_like(k), np.zeros_like(k)
+    c, s, o, z = _trig(kappa, unit)
     return _stack([[c, s, z], [-s, c, z], [z, z, o]])
 
 
-def rotation_matrix(omega, phi, kappa, unit):
+def rotation_matrix(omega: npt.ArrayLike, phi: npt.ArrayLike, kappa: npt.ArrayLike, unit: str) -> np.ndarray:
     """Rotation matrix M = R3(kappa) R2(phi) R1(omega) of the lecture.
 
     Parameters
@@ -132,7 +160,7 @@ def rotation_matrix(omega, phi, kappa, unit):
     return R3(k, "rad") @ R2(p, "rad") @ R1(w, "rad")
 
 
-def angles_from_matrix(M, unit):
+def angles_from_matrix(M: npt.ArrayLike, unit: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Recover (omega, phi, kappa) from M = R3(kappa) R2(phi) R1(omega).
 
     Parameters
@@ -153,8 +181,7 @@ def angles_from_matrix(M, unit):
     >>> print(f"{float(w):.6f} {float(p):.6f} {float(k):.6f}")
     2.000000 3.000000 6.100000
     """
-    if unit not in _UNITS:
-        raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
+    angle_unit(unit)
     M = np.asarray(M, dtype=float)
     if M.shape[-2:] != (3, 3):
         raise InputError(f"a rotation matrix must have shape (..., 3, 3), got {M.shape}")

@@ -34,11 +34,15 @@ Examples
 (149.5, 199.5)
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
-from .errors import InputError, ProjectFileError, SingularSystemError
+from ._checks import coordinates, instance_of, json_number, number, positive_int
+from .errors import ImageSizeError, InputError, ProjectFileError, SingularSystemError
 
 __all__ = ["Sensor", "FiducialTransformation", "fiducial_transformation", "sensor_from_dict"]
 
@@ -74,19 +78,19 @@ class FiducialTransformation:
     sigma0: float
 
     @property
-    def matrix(self):
+    def matrix(self) -> np.ndarray:
         """(x, y, 1) = matrix @ (col, row, 1), shape (3, 3)."""
         a0, a1, a2, b0, b1, b2 = self.params
         return np.array([[a1, a2, a0], [b1, b2, b0], [0.0, 0.0, 1.0]])
 
     @property
-    def scale(self):
+    def scale(self) -> tuple[float, float]:
         """Pixel size along the scan's columns and rows, mm/px: (|(a1, b1)|, |(a2, b2)|)."""
         a0, a1, a2, b0, b1, b2 = self.params
         return float(np.hypot(a1, b1)), float(np.hypot(a2, b2))
 
 
-def fiducial_transformation(pixel, photo):
+def fiducial_transformation(pixel: npt.ArrayLike, photo: npt.ArrayLike) -> FiducialTransformation:
     """Affine fiducial transformation (6 parameters) by least squares from >= 3 fiducial marks.
 
     Parameters
@@ -118,18 +122,13 @@ def fiducial_transformation(pixel, photo):
     >>> round(ft.sigma0, 9)
     0.0
     """
-    try:
-        px = np.asarray(pixel, dtype=float)
-        ph = np.asarray(photo, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("fiducial marks must be numeric: pixel (row, col) and photo (x, y) pairs") from None
-    if px.ndim != 2 or px.shape[1] != 2 or ph.shape != px.shape:
+    px = coordinates(pixel, 2, "fiducial marks' pixel positions (row, col)", rows=True)
+    ph = coordinates(photo, 2, "fiducial marks' photo coordinates (x, y)", rows=True)
+    if ph.shape != px.shape:
         raise InputError(f"fiducial marks: pixel and photo must both have shape (n, 2); got {px.shape} and {ph.shape}")
     n = px.shape[0]
     if n < 3:
         raise InputError(f"the affine fiducial transformation has 6 parameters and needs at least 3 marks, got {n}")
-    if not (np.isfinite(px).all() and np.isfinite(ph).all()):
-        raise InputError("fiducial marks contain NaN or infinite coordinates")
     # One design matrix for x and y: [1, col, row].
     A = np.column_stack([np.ones(n), px[:, 1], px[:, 0]])
     N = A.T @ A
@@ -144,18 +143,6 @@ def fiducial_transformation(pixel, photo):
     dof = 2 * n - 6
     sigma0 = float(np.sqrt((residuals**2).sum() / dof)) if dof > 0 else float("nan")
     return FiducialTransformation(params=params, pixel=px, photo=ph, residuals=residuals, sigma0=sigma0)
-
-
-def _positive_int(name, value, what):
-    if isinstance(value, bool):
-        raise InputError(f"{what}: {name} must be a positive whole number of pixels, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{what}: {name} must be a positive whole number of pixels, got {value!r}") from None
-    if not (np.isfinite(v) and v == int(v) and v >= 1):
-        raise InputError(f"{what}: {name} must be a positive whole number of pixels, got {value!r}")
-    return int(v)
 
 
 @dataclass(frozen=True)
@@ -197,27 +184,22 @@ class Sensor:
     height_px: int
     pixel_size: float
     name: str = "sensor"
-    fiducials: FiducialTransformation = None
+    fiducials: FiducialTransformation | None = None
     photo_from_pixel: np.ndarray = field(init=False, repr=False, compare=False)
     pixel_from_photo: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         what = f"sensor {self.name!r}"
-        object.__setattr__(self, "width_px", _positive_int("width_px", self.width_px, what))
-        object.__setattr__(self, "height_px", _positive_int("height_px", self.height_px, what))
-        try:
-            p = float(self.pixel_size)
-        except (TypeError, ValueError):
-            raise InputError(f"{what}: pixel_size must be a number (mm), got {self.pixel_size!r}") from None
+        for key in ("width_px", "height_px"):
+            object.__setattr__(self, key, positive_int(getattr(self, key), key, what=what, unit="pixels"))
+        p = number(self.pixel_size, "pixel_size", what=what, unit="mm")
         if not (np.isfinite(p) and p > 0):
             raise InputError(f"{what}: pixel_size must be a positive number of millimetres, got {self.pixel_size!r}")
         if p > 1.0:
             raise InputError(f"{what}: pixel_size {p} mm is implausibly large: give it in mm (e.g. 0.012 for 12 µm)")
         object.__setattr__(self, "pixel_size", p)
         if self.fiducials is not None:
-            if not isinstance(self.fiducials, FiducialTransformation):
-                raise InputError(f"{what}: fiducials must be a FiducialTransformation (see fiducial_transformation)")
-            A = self.fiducials.matrix
+            A = instance_of(self.fiducials, FiducialTransformation, "fiducials", what=what).matrix
         else:
             W, H = self.width_px, self.height_px
             # x = (c + 0.5 - W/2) p,  y = (H/2 - (r + 0.5)) p
@@ -230,7 +212,7 @@ class Sensor:
 
     # ------------------------------------------------------------------ conversions
 
-    def pixel_to_photo(self, row, col):
+    def pixel_to_photo(self, row: npt.ArrayLike, col: npt.ArrayLike) -> tuple:
         """Photo coordinates of (fractional) pixel positions.
 
         Parameters
@@ -251,7 +233,7 @@ class Sensor:
         """
         return _apply(self.photo_from_pixel, col, row)
 
-    def photo_to_pixel(self, x, y):
+    def photo_to_pixel(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple:
         """Fractional pixel positions of photo coordinates (inverse of :meth:`pixel_to_photo`).
 
         Parameters
@@ -276,17 +258,17 @@ class Sensor:
     # ------------------------------------------------------------------ geometry
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int]:
         """(height_px, width_px): the shape of a grey image from this sensor."""
         return (self.height_px, self.width_px)
 
     @property
-    def frame_mm(self):
+    def frame_mm(self) -> tuple[float, float]:
         """Nominal frame size (width, height), mm."""
         return (self.width_px * self.pixel_size, self.height_px * self.pixel_size)
 
     @property
-    def corners(self):
+    def corners(self) -> np.ndarray:
         """Photo coordinates of the image's four outer corners, mm, shape (4, 2).
 
         Order: upper left, upper right, lower right, lower left (the corners of
@@ -297,7 +279,7 @@ class Sensor:
         col = np.array([-0.5, W - 0.5, W - 0.5, -0.5])
         return np.column_stack(self.pixel_to_photo(row, col))
 
-    def edge_pixels(self, spacing=16.0):
+    def edge_pixels(self, spacing: float = 16.0) -> np.ndarray:
         """Points along the image's outer edge, (row, col), px, shape (n, 2), corners included.
 
         Parameters
@@ -316,13 +298,13 @@ class Sensor:
         right = np.column_stack([rows, np.full(nr, W - 0.5)])
         return np.concatenate([top, right, bottom[::-1], left[::-1]])
 
-    def inside(self, row, col):
+    def inside(self, row: npt.ArrayLike, col: npt.ArrayLike) -> np.ndarray:
         """True where a fractional pixel position lies inside the image area (edges included)."""
         row = np.asarray(row)
         col = np.asarray(col)
         return (row >= -0.5) & (row <= self.height_px - 0.5) & (col >= -0.5) & (col <= self.width_px - 0.5)
 
-    def check_image(self, image, *, what="the image"):
+    def check_image(self, image: npt.ArrayLike, *, what: str = "the image") -> None:
         """Raise :class:`~photolib.errors.ImageSizeError` unless ``image`` has this sensor's size.
 
         Parameters
@@ -338,8 +320,6 @@ class Sensor:
         ...
         photolib.errors.ImageSizeError: the image is 3 x 4 px (width x height) but camera 'cam' has a 4 x 3 px sensor; ...
         """
-        from .errors import ImageSizeError
-
         shape = np.shape(image)
         if len(shape) not in (2, 3):
             raise ImageSizeError(f"{what} must be a 2-D (grey) or 3-D (rows, cols, bands) array, got shape {shape}")
@@ -351,7 +331,7 @@ class Sensor:
             )
 
 
-def _apply(A, a, b):
+def _apply(A: np.ndarray, a: npt.ArrayLike, b: npt.ArrayLike) -> tuple:
     """(A @ (a, b, 1))[:2] for broadcast arrays a, b; keeps float32 (matrix entries as Python floats)."""
     a = np.asarray(a) if not np.isscalar(a) else a
     b = np.asarray(b) if not np.isscalar(b) else b
@@ -363,7 +343,7 @@ def _apply(A, a, b):
     return np.asarray(out1), np.asarray(out2)
 
 
-def sensor_from_dict(doc, *, name="sensor", where=None):
+def sensor_from_dict(doc: object, *, name: str = "sensor", where: str | None = None) -> Sensor:
     """Build a :class:`Sensor` from a project file's ``"sensor"`` entry.
 
     Parameters
@@ -412,8 +392,7 @@ def sensor_from_dict(doc, *, name="sensor", where=None):
                 for key in ("row", "col", "x", "y"):
                     if key not in m:
                         raise ProjectFileError(f"{where}.fiducials[{i}]: missing key {key!r}")
-                    if isinstance(m[key], bool) or not isinstance(m[key], (int, float)):
-                        raise ProjectFileError(f"{where}.fiducials[{i}].{key}: expected a number, got {m[key]!r}")
+                    json_number(m[key], f"{where}.fiducials[{i}].{key}", error=ProjectFileError)
             fid = fiducial_transformation([[m["row"], m["col"]] for m in marks], [[m["x"], m["y"]] for m in marks])
         except (InputError, SingularSystemError) as e:
             if isinstance(e, ProjectFileError):
