@@ -175,31 +175,19 @@ def test_blunder_named_in_csv(tmp_path):
 # --------------------------------------------------------------------------- monoplot
 
 DEM_ASC = str(data_path("terrain_dem.asc"))
+MONOPLOT = ["monoplot", str(data_path("lecture5.json"))]
 
 
 def test_monoplot_project_observations_both_methods():
     from photolib.collinearity import collinearity
-    from photolib.dem import read_dem
+    from photolib.demfile import read_dem
     from photolib.workbook.datasets import load_lecture5
 
     photo = load_lecture5().photos["1"]
     dem = read_dem(DEM_ASC)
     results = {}
     for method in ("lecture", "robust"):
-        code, out, err = run(
-            [
-                "monoplot",
-                str(data_path("lecture5.json")),
-                "--photo",
-                "1",
-                "--dem",
-                DEM_ASC,
-                "--method",
-                method,
-                "--tol",
-                "1e-5",
-            ]
-        )
+        code, out, err = run([*MONOPLOT, "--photo", "1", "--dem", DEM_ASC, "--method", method, "--tol", "1e-5"])
         assert code == 0 and err == ""
         table = rows(out)
         assert list(table[0]) == ["point", "X", "Y", "Z", "iterations", "converged", "method"]
@@ -218,18 +206,7 @@ def test_monoplot_points_csv_and_failures(tmp_path):
     csv_path.write_text("point,x,y\na,10.0,20.0\nfar,2000.0,0.0\n")  # 'far': a ray near the horizon
     for method in ("lecture", "robust"):
         code, out, err = run(
-            [
-                "monoplot",
-                str(data_path("lecture5.json")),
-                "--photo",
-                "2",
-                "--dem",
-                DEM_ASC,
-                "--points",
-                str(csv_path),
-                "--method",
-                method,
-            ]
+            [*MONOPLOT, "--photo", "2", "--dem", DEM_ASC, "--points", str(csv_path), "--method", method]
         )
         assert [r["point"] for r in rows(out)] == ["a"]
         assert code == 1 and err.startswith("point far: ") and "DEM" in err

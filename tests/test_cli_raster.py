@@ -8,10 +8,11 @@ import pytest
 import tifffile
 
 from photolib.cli import main
-from photolib.dem import DEM, read_dem, write_esri_ascii
+from photolib.dem import DEM
+from photolib.demfile import read_dem, write_esri_ascii
 from photolib.io import load_project
 from photolib.ortho import orthophoto
-from photolib.raster import read_geotiff, read_world_file, write_image
+from photolib.rasterfile import read_geotiff, read_world_file, write_image
 from photolib.rectify import rectify_object_space
 from photolib.workbook.datasets import data_path
 from photolib.workbook.scene import load_scene
@@ -43,24 +44,16 @@ def _project(tmp_path, change, name="p"):
     return path
 
 
+def _photo_1(command, project, image, *rest):
+    """The arguments of ``command`` for photo 1 of ``project`` with ``image``, then ``rest``."""
+    return [command, project, "--photo", "1", "--image", image, *rest]
+
+
 def test_ortho_writes_the_library_result(shot, tmp_path):
     image, scene = shot
     out = tmp_path / "ortho.tif"
     code, text, err = run(
-        [
-            "ortho",
-            SCENE_FILE,
-            "--photo",
-            "1",
-            "--image",
-            image,
-            "--dem",
-            DEM_ASC,
-            "--out",
-            out,
-            "--mask",
-            tmp_path / "mask.tif",
-        ]
+        _photo_1("ortho", SCENE_FILE, image, "--dem", DEM_ASC, "--out", out, "--mask", tmp_path / "mask.tif")
     )
     assert code == 0 and err == ""
     assert text.startswith(f"wrote {out} and ortho.tfw: ") and "valid" in text
@@ -75,46 +68,13 @@ def test_ortho_writes_the_library_result(shot, tmp_path):
 
 def test_rectify_at_a_height_or_the_dem_mean(shot, tmp_path):
     image, scene = shot
-    code, _, err = run(
-        [
-            "rectify",
-            SCENE_FILE,
-            "--photo",
-            "1",
-            "--image",
-            image,
-            "--height",
-            150,
-            "--gsd",
-            6,
-            "--resampling",
-            "nearest",
-            "--out",
-            tmp_path / "r.tif",
-        ]
-    )
+    nearest = ("--resampling", "nearest", "--out", tmp_path / "r.tif")
+    code, _, err = run(_photo_1("rectify", SCENE_FILE, image, "--height", 150, "--gsd", 6, *nearest))
     assert code == 0 and err == ""
     ref = rectify_object_space(scene.photo, scene.sensor, scene.image, height=150.0, gsd=6.0, resampling="nearest")
     assert np.array_equal(read_geotiff(tmp_path / "r.tif").data, ref.image)
-    code, text, _ = run(
-        [
-            "rectify",
-            SCENE_FILE,
-            "--photo",
-            "1",
-            "--image",
-            image,
-            "--dem",
-            DEM_ASC,
-            "--out",
-            tmp_path / "m.tif",
-            "--bounds",
-            900,
-            700,
-            1300,
-            1100,
-        ]
-    )
+    bounds = ("--bounds", 900, 700, 1300, 1100)
+    code, text, _ = run(_photo_1("rectify", SCENE_FILE, image, "--dem", DEM_ASC, "--out", tmp_path / "m.tif", *bounds))
     assert code == 0 and "cells of 4.731 m" in text  # nominal GSD at the DEM's mean height
     assert read_geotiff(tmp_path / "m.tif").georef.bounds == pytest.approx((900, 700, 1300, 1100), abs=4.8)
 
@@ -122,22 +82,7 @@ def test_rectify_at_a_height_or_the_dem_mean(shot, tmp_path):
 def test_crs_becomes_the_epsg_key(shot, tmp_path):
     image, _ = shot
     project = _project(tmp_path, lambda d: d.update(crs="EPSG:32639"))
-    code, _, _ = run(
-        [
-            "rectify",
-            project,
-            "--photo",
-            "1",
-            "--image",
-            image,
-            "--height",
-            160,
-            "--gsd",
-            20,
-            "--out",
-            tmp_path / "r.tif",
-        ]
-    )
+    code, _, _ = run(_photo_1("rectify", project, image, "--height", 160, "--gsd", 20, "--out", tmp_path / "r.tif"))
     assert code == 0
     with tifffile.TiffFile(tmp_path / "r.tif") as tif:
         keys = tif.pages[0].tags[34735].value

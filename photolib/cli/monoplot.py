@@ -1,0 +1,97 @@
+"""``python -m photolib monoplot``: single-photo intersection with a DEM.
+
+The image points of one photo (the project file's observations, or a CSV file) are intersected
+with a DEM by the lecture's loop or the robust ray march (:func:`photolib.monoplot`); CSV to
+stdout (see ``--help``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import TextIO
+
+import numpy as np
+
+from photolib import Project, ProjectFileError, monoplot, read_dem
+
+from .common import Command, PointTable, cells, load_photo, read_points_csv, write_results
+
+__all__ = ["COMMAND", "add_arguments", "run", "COLUMNS", "IMAGE_POINTS"]
+
+_HELP = """\
+Monoplotting: intersect image rays of one photo with a DEM and write CSV to stdout.
+
+Image points come from the project file's observations on --photo, or from a CSV file
+with the header point,x,y (image coordinates in mm).
+
+Columns:
+  point          point id
+  X, Y, Z        ground coordinates, m
+  iterations     passes of the lecture loop, or refinement steps of the robust march
+  converged      true/false
+  method         lecture or robust
+
+Points that fail (the loop oscillates on a steep slope facing the camera, lands on a
+hidden surface, the ray leaves the DEM or points above the horizon) are reported on
+stderr with the reason. Exit status: 0 all points; 1 some failed; 2 unusable input.
+"""
+
+#: CSV columns of the output.
+COLUMNS = ("point", "X", "Y", "Z", "iterations", "converged", "method")
+#: The ``--points`` CSV file.
+IMAGE_POINTS = PointTable("point", ("point", "x", "y"), "mm")
+
+
+def add_arguments(m: argparse.ArgumentParser) -> None:
+    """The arguments of ``monoplot``."""
+    m.add_argument("file", metavar="FILE", help="project file (JSON) with the photo's orientation")
+    m.add_argument("--photo", required=True, metavar="ID", help="id of the photo in the project file")
+    m.add_argument("--dem", required=True, metavar="DEM", help="DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif)")
+    m.add_argument(
+        "--points", metavar="CSV", help="CSV with columns point,x,y (mm); default: the file's observations on --photo"
+    )
+    m.add_argument(
+        "--method",
+        choices=("lecture", "robust"),
+        default="lecture",
+        help="lecture: iterate inverse collinearity and DEM height (default); robust: march along "
+        "the ray to the first surface crossing",
+    )
+    m.add_argument("--tol", type=float, default=0.001, help="convergence tolerance, m (default 0.001)")
+    m.add_argument("--max-iter", type=int, default=50, help="lecture loop: iteration limit (default 50)")
+    m.add_argument(
+        "--interpolation",
+        choices=("bilinear", "bicubic", "nearest"),
+        default="bilinear",
+        help="DEM interpolation (default bilinear)",
+    )
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """Run ``monoplot``; returns the exit status (unusable input is raised as PhotolibError)."""
+    project, photo = load_photo(args, "photo")
+    ids, xy = read_points_csv(args.points, IMAGE_POINTS) if args.points else _observations(args, project)
+    dem = read_dem(args.dem)
+    kwargs = dict(tol=args.tol, interpolation=args.interpolation, errors="flag")
+    if args.method == "lecture":
+        kwargs.update(max_iter=args.max_iter, history=False)
+    r = monoplot(photo, dem, xy, method=args.method, **kwargs)
+    table = [
+        [pid, *cells(r.ground[k], 4), str(int(r.iterations[k])), "true", r.method]
+        for k, pid in enumerate(ids)
+        if r.converged[k]
+    ]
+    failed = [f"point {pid}: {str(r.errors[k]).split(': ', 1)[-1]}" for k, pid in enumerate(ids) if not r.converged[k]]
+    return write_results(out, err, [(COLUMNS, table)], failed)
+
+
+def _observations(args: argparse.Namespace, project: Project) -> tuple[list[str], np.ndarray]:
+    """The ids and image coordinates (mm) of the project file's points observed on ``--photo``."""
+    ids = [p for p, obs in project.points.items() if args.photo in obs]
+    if not ids:
+        raise ProjectFileError(f"{args.file}: no observations on photo {args.photo!r}; give --points CSV")
+    return ids, np.array([project.points[p][args.photo] for p in ids])
+
+
+#: The ``monoplot`` entry of the command table.
+COMMAND = Command("monoplot", "single-photo intersection with a DEM", _HELP, add_arguments, run)
