@@ -7,7 +7,7 @@ Prints Markdown tables:
 1. points per second (median of R runs) for the lecture loop (with and without the
    hidden-surface check) and the robust ray march, and their agreement;
 2. the same camera, photo and DEM in weitsicht (``ImagePerspective.map_points`` with a
-   ``MappingRaster`` read from a GeoTIFF written by ``photolib.dem.write_geotiff_dem``):
+   ``MappingRaster`` read from a GeoTIFF written by ``photolib.demfile.write_geotiff_dem``):
    the mapping check (rotation, projection, rays), points per second on the same M rays
    (weitsicht is a Python loop per ray, so M is much smaller than N) and the agreement;
 3. the steep-slope case where the plain lecture loop fails: the oblique photo of notebook 05
@@ -26,8 +26,9 @@ import time
 
 import numpy as np
 
+from photolib import read_dem
 from photolib.collinearity import collinearity, image_ray
-from photolib.dem import read_dem, write_geotiff_dem
+from photolib.demfile import write_geotiff_dem
 from photolib.monoplot import lecture_convergence_factor, monoplot_lecture, monoplot_robust
 from photolib.orientation import Photo
 from photolib.workbook.datasets import data_path, load_lecture5

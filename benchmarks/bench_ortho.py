@@ -51,8 +51,8 @@ def _ridge_inputs():
     The photo's pixels are the scene texture laid on the image grid, not a rendering:
     the orthophoto's work does not depend on them (only the file size does a little).
     """
+    from photolib import Georeference
     from photolib.orientation import Camera, Photo
-    from photolib.raster import Georeference
     from photolib.sensor import Sensor
     from photolib.workbook.scene import ground_texture, ridge_dem
 
@@ -63,9 +63,8 @@ def _ridge_inputs():
 
 
 def _scene_inputs(photo_id):
-    from photolib.dem import read_dem
+    from photolib import read_dem, read_image
     from photolib.io import load_project
-    from photolib.raster import read_image
     from photolib.workbook.datasets import data_path
     from photolib.workbook.scene import load_scene
 
@@ -84,8 +83,7 @@ def _scene_inputs(photo_id):
 
 def case(mp, photo_id, occlusion, repeat):
     """One measurement, in this process: returns a dict (seconds = best of ``repeat``)."""
-    from photolib.ortho import orthophoto
-    from photolib.rectify import nominal_gsd
+    from photolib import nominal_gsd, orthophoto
 
     photo, sensor, image, dem, z_mean = _ridge_inputs() if photo_id == "ridge" else _scene_inputs(photo_id)
     nominal = nominal_gsd(photo, sensor, z_mean)

@@ -99,10 +99,8 @@ def _peak():
 
 def photolib_case(spec):
     """One photolib orthophoto, end to end: read the photo and the DEM, write the GeoTIFF."""
-    from photolib.dem import read_dem
+    from photolib import Georeference, orthophoto, read_dem, read_image
     from photolib.io import load_project
-    from photolib.ortho import orthophoto
-    from photolib.raster import Georeference, read_image
     from photolib.workbook.datasets import data_path
 
     project = load_project(data_path("scene.json"))
@@ -335,11 +333,9 @@ def ridge_case(n_px, folder):
     """A rendered photo of the 150 m wall; photolib (masking on/off) and orthority on the same grid."""
     from scipy import ndimage
 
-    from photolib.dem import write_geotiff_dem
+    from photolib import Georeference, nominal_gsd, orthophoto, write_image
+    from photolib.demfile import write_geotiff_dem
     from photolib.orientation import Camera, Photo
-    from photolib.ortho import orthophoto
-    from photolib.raster import Georeference, write_image
-    from photolib.rectify import nominal_gsd
     from photolib.sensor import Sensor
     from photolib.workbook.scene import ridge_dem, synthetic_photo, texture_for_photo
 
@@ -425,10 +421,9 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
     """Verify the mapping, then time both tools per output size (fresh interpreters); return Markdown."""
     import cv2
 
-    from photolib.dem import read_dem, write_geotiff_dem
+    from photolib import Georeference, nominal_gsd, read_dem
+    from photolib.demfile import write_geotiff_dem
     from photolib.io import load_project
-    from photolib.raster import Georeference
-    from photolib.rectify import nominal_gsd
     from photolib.workbook.datasets import data_path
     from photolib.workbook.scene import load_scene
 

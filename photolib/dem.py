@@ -21,11 +21,16 @@ lookup methods never hand such a NaN back silently: they either raise
 :class:`~photolib.errors.OutsideDemError` or mask the point
 (``outside="mask"``).
 
+The grid is a :class:`photolib.grid.Georeference` (:attr:`DEM.georef`); the
+lookups use the kernels of :mod:`photolib.kernels`, the same names and meanings
+as the resampling of images.
+
 Files
 -----
 ESRI ASCII grids (``.asc``) and single-band GeoTIFFs (``.tif``/``.tiff``) are
-read with :func:`read_dem` (or the format-specific readers) and written with
-:func:`write_esri_ascii` and :func:`write_geotiff_dem`.
+read with :func:`photolib.demfile.read_dem` (or the format-specific readers) and
+written with :func:`~photolib.demfile.write_esri_ascii` and
+:func:`~photolib.demfile.write_geotiff_dem`.
 
 Examples
 --------
@@ -41,55 +46,30 @@ Examples
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
-from photolib.errors import DemError, DemFileNotFoundError, InputError, OutsideDemError, RasterFormatError
+from ._checks import choice, epsg_code, number
+from .errors import DemError, InputError, OutsideDemError
+from .grid import Bounds, Georeference, grid_numbers
+from .kernels import (
+    EDGE_TOLERANCE,
+    HoledGrid,
+    check_method,
+    keys_pad,
+    sample_bicubic,
+    sample_bilinear,
+    sample_nearest,
+)
 
-__all__ = [
-    "DEM",
-    "GridHeights",
-    "DemFileNotFoundError",
-    "read_dem",
-    "read_esri_ascii",
-    "write_esri_ascii",
-    "read_geotiff_dem",
-    "write_geotiff_dem",
-]
+__all__ = ["DEM", "GridHeights", "OUTSIDE_MODES"]
 
-#: Interpolation methods accepted by :meth:`DEM.height`.
-METHODS = ("nearest", "bilinear", "bicubic")
 #: Ways to treat points outside the DEM or on no-data cells.
 OUTSIDE_MODES = ("raise", "mask")
-
-# Points this close (in cells) beyond the edge of the valid domain count as on
-# the edge, so that coordinates computed as x_origin + k * cell_size with a
-# rounding error still find the outermost cell centres.
-_EDGE_TOLERANCE = 1e-9
-
-# GeoTIFF tag and GeoKey numbers (GeoTIFF 1.0 specification / OGC 19-008r4).
-_TAG_MODEL_PIXEL_SCALE = 33550
-_TAG_MODEL_TIEPOINT = 33922
-_TAG_MODEL_TRANSFORMATION = 34264
-_TAG_GEO_KEY_DIRECTORY = 34735
-_TAG_GDAL_NODATA = 42113
-_KEY_MODEL_TYPE = 1024  # GTModelTypeGeoKey: 1 projected, 2 geographic, 3 geocentric
-_KEY_RASTER_TYPE = 1025  # GTRasterTypeGeoKey: 1 PixelIsArea, 2 PixelIsPoint
-_KEY_PROJECTED_CS = 3072  # ProjectedCSTypeGeoKey: EPSG code of the projected CRS
-_KEY_PROJ_LINEAR_UNITS = 3076  # ProjLinearUnitsGeoKey: 9001 = metre
-_KEY_VERTICAL_UNITS = 4099  # VerticalUnitsGeoKey: 9001 = metre
-_MODEL_TYPE_PROJECTED = 1
-_MODEL_TYPE_GEOGRAPHIC = 2
-_RASTER_PIXEL_IS_AREA = 1
-_RASTER_PIXEL_IS_POINT = 2
-_UNIT_METRE = 9001
-_USER_DEFINED = 32767
-
 
 # --------------------------------------------------------------------------- #
 # The DEM class
@@ -127,9 +107,15 @@ class DEM:
     InputError
         If a georeference value is not a finite number or `cell_size` <= 0.
 
+    Attributes
+    ----------
+    georef : Georeference
+        The grid (origin, cell size, shape, epsg); :attr:`bounds`, :meth:`xy_of`,
+        :meth:`rowcol_of` and :meth:`cell_centres` are its.
+
     See Also
     --------
-    read_dem, write_esri_ascii, write_geotiff_dem
+    photolib.demfile.read_dem, photolib.demfile.write_esri_ascii, photolib.demfile.write_geotiff_dem
 
     Notes
     -----
@@ -159,21 +145,22 @@ class DEM:
     cell_size: float
     nodata: float = -9999.0
     epsg: int | None = None
+    georef: Georeference = field(init=False)
 
-    def __post_init__(self):
-        for name in ("x_origin", "y_origin", "cell_size", "nodata"):
-            value = getattr(self, name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise InputError(f"DEM {name} must be a number, got {value!r}") from None
-            if not math.isfinite(value):
-                raise InputError(f"DEM {name} must be finite, got {value}")
+    def __post_init__(self) -> None:
+        x, y, cell = grid_numbers(self.x_origin, self.y_origin, self.cell_size, what="DEM")
+        nodata = number(self.nodata, "DEM nodata")
+        if not np.isfinite(nodata):
+            raise InputError(f"DEM nodata must be finite, got {nodata}")
+        for name, value in (("x_origin", x), ("y_origin", y), ("cell_size", cell), ("nodata", nodata)):
             object.__setattr__(self, name, value)
-        if self.cell_size <= 0.0:
-            raise InputError(f"DEM cell_size must be > 0 m, got {self.cell_size}")
-        object.__setattr__(self, "epsg", _check_epsg(self.epsg, "DEM epsg"))
+        object.__setattr__(self, "epsg", epsg_code(self.epsg, "DEM epsg"))
+        heights = self._checked_heights()
+        object.__setattr__(self, "heights", heights)
+        object.__setattr__(self, "georef", Georeference(x, y, cell, heights.shape, self.epsg))
 
+    def _checked_heights(self) -> np.ndarray:
+        """The heights as a read-only float64 copy, NaN for no data."""
         try:
             if np.ma.isMaskedArray(self.heights):
                 heights = np.ma.filled(self.heights.astype(np.float64), np.nan)
@@ -189,7 +176,7 @@ class DEM:
         if np.isnan(heights).all():
             raise DemError("DEM has no valid cell: every height is no-data")
         heights.flags.writeable = False
-        object.__setattr__(self, "heights", heights)
+        return heights
 
     @classmethod
     def from_function(
@@ -227,9 +214,9 @@ class DEM:
         array([[5., 5.],
                [5., 5.]])
         """
-        ny, nx = (int(n) for n in shape)
-        X, Y = np.meshgrid(x_origin + cell_size * np.arange(nx), y_origin - cell_size * np.arange(ny))
-        return cls(np.asarray(func(X, Y), dtype=np.float64), x_origin, y_origin, cell_size, nodata, epsg)
+        grid = Georeference(*grid_numbers(x_origin, y_origin, cell_size, what="DEM"), shape)
+        X, Y = np.meshgrid(*grid.cell_centres())
+        return cls(np.asarray(func(X, Y), dtype=np.float64), grid.x_origin, grid.y_origin, grid.cell_size, nodata, epsg)
 
     # ------------------------------------------------------------------ #
     # Descriptive properties
@@ -249,32 +236,19 @@ class DEM:
         return self.heights.shape
 
     @property
-    def bounds(self) -> tuple[float, float, float, float]:
+    def bounds(self) -> Bounds:
         """Outer cell edges ``(xmin, ymin, xmax, ymax)`` in metres: the area the grid covers."""
-        ny, nx = self.shape
-        half = 0.5 * self.cell_size
-        return (
-            self.x_origin - half,
-            self.y_origin - (ny - 0.5) * self.cell_size,
-            self.x_origin + (nx - 0.5) * self.cell_size,
-            self.y_origin + half,
-        )
+        return self.georef.bounds
 
     @property
-    def valid_bounds(self) -> tuple[float, float, float, float]:
+    def valid_bounds(self) -> Bounds:
         """Extent of the cell centres ``(xmin, ymin, xmax, ymax)`` in metres.
 
         This is the domain of bilinear and bicubic interpolation: both
         interpolate between cell centres and do not extrapolate beyond the
         outermost ones. (No-data holes inside it are excluded separately.)
         """
-        ny, nx = self.shape
-        return (
-            self.x_origin,
-            self.y_origin - (ny - 1) * self.cell_size,
-            self.x_origin + (nx - 1) * self.cell_size,
-            self.y_origin,
-        )
+        return self.georef.centre_bounds
 
     @property
     def valid_mask(self) -> np.ndarray:
@@ -302,9 +276,6 @@ class DEM:
         return float(np.nanmean(self.heights))
 
     # ------------------------------------------------------------------ #
-    # Grid <-> ground coordinates
-    # ------------------------------------------------------------------ #
-
     def cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
         """Ground coordinates of the column and row centres.
 
@@ -316,10 +287,9 @@ class DEM:
             Y (m) of the centres of rows 0..ny-1 (decreasing: row 0 is north).
             ``np.meshgrid(x, y)`` gives the centre of every cell.
         """
-        ny, nx = self.shape
-        return (self.x_origin + self.cell_size * np.arange(nx), self.y_origin - self.cell_size * np.arange(ny))
+        return self.georef.cell_centres()
 
-    def xy_of(self, row, col) -> tuple[np.ndarray, np.ndarray]:
+    def xy_of(self, row: npt.ArrayLike, col: npt.ArrayLike) -> tuple:
         """Ground coordinates of (fractional) grid positions.
 
         Parameters
@@ -330,7 +300,7 @@ class DEM:
 
         Returns
         -------
-        X, Y : ndarray
+        X, Y : ndarray (float for scalar input)
             Ground coordinates (m), shape of the broadcast inputs.
 
         Examples
@@ -339,11 +309,9 @@ class DEM:
         >>> dem.xy_of([0, 2], [0, 3])
         (array([100., 115.]), array([200., 190.]))
         """
-        row = np.asarray(row, dtype=np.float64)
-        col = np.asarray(col, dtype=np.float64)
-        return self.x_origin + col * self.cell_size, self.y_origin - row * self.cell_size
+        return self.georef.xy_of(row, col)
 
-    def rowcol_of(self, X, Y) -> tuple[np.ndarray, np.ndarray]:
+    def rowcol_of(self, X: npt.ArrayLike, Y: npt.ArrayLike) -> tuple:
         """Fractional grid position of ground coordinates (inverse of :meth:`xy_of`).
 
         Parameters
@@ -353,25 +321,27 @@ class DEM:
 
         Returns
         -------
-        row, col : ndarray
+        row, col : ndarray (float for scalar input)
             Fractional row and column; whole numbers at cell centres, row
             -0.5 at the northern edge and col -0.5 at the western edge.
 
         Examples
         --------
-        >>> dem = DEM(np.zeros((3, 4)), x_origin=100.0, y_origin=200.0, cell_size=5.0)
-        >>> dem.rowcol_of([112.5, 100.0], [195.0, 197.5])
+        >>> grid = DEM(np.zeros((3, 4)), x_origin=100.0, y_origin=200.0, cell_size=5.0)
+        >>> grid.rowcol_of([112.5, 100.0], [195.0, 197.5])
         (array([1. , 0.5]), array([2.5, 0. ]))
+        >>> grid.rowcol_of(97.5, 202.5)   # the north-west corner of the grid
+        (-0.5, -0.5)
         """
-        X = np.asarray(X, dtype=np.float64)
-        Y = np.asarray(Y, dtype=np.float64)
-        return (self.y_origin - Y) / self.cell_size, (X - self.x_origin) / self.cell_size
+        return self.georef.rowcol_of(X, Y)
 
     # ------------------------------------------------------------------ #
     # Lookups
     # ------------------------------------------------------------------ #
 
-    def height(self, X, Y, method: str = "bilinear", outside: str = "raise"):
+    def height(
+        self, X: npt.ArrayLike, Y: npt.ArrayLike, method: str = "bilinear", outside: str = "raise"
+    ) -> np.ndarray | np.ma.MaskedArray:
         """Terrain height at arbitrary ground coordinates.
 
         Parameters
@@ -455,19 +425,19 @@ class DEM:
         ...
         photolib.errors.OutsideDemError: 1 of 1 point is outside the DEM ...
         """
-        method = _check_choice("method", method, METHODS)
-        outside = _check_choice("outside", outside, OUTSIDE_MODES)
+        method = check_method(method)
+        outside = choice(outside, "outside", OUTSIDE_MODES)
         X, Y, masked = _coordinates(X, Y, outside)
         rows, cols = self.rowcol_of(X.ravel(), Y.ravel())
         if method == "nearest":
-            values, out, missing = _sample_nearest(self.heights, rows, cols)
+            values, out, missing = sample_nearest(self.heights, rows, cols)
         elif method == "bilinear":
-            values, out, missing = _sample_bilinear(self._height_grid, rows, cols)
+            values, out, missing = sample_bilinear(self._height_grid, rows, cols)
         else:
-            values, out, missing = _sample_bicubic(self._padded_height_grid, rows, cols)
+            values, out, missing = sample_bicubic(self._padded_height_grid, rows, cols)
         return self._result([values], out, missing, masked, X, Y, outside, f"{method} height")[0]
 
-    def grid_heights(self, X) -> GridHeights:
+    def grid_heights(self, X: npt.ArrayLike) -> GridHeights:
         """Bilinear heights on an axis-aligned grid with column centres ``X`` (m), row block by row block.
 
         Much faster than :meth:`height` for a regular grid such as an orthophoto's: see
@@ -484,7 +454,7 @@ class DEM:
         """
         return GridHeights(self, X)
 
-    def gradient(self, X, Y, outside: str = "raise"):
+    def gradient(self, X: npt.ArrayLike, Y: npt.ArrayLike, outside: str = "raise") -> tuple:
         """Terrain gradient (dZ/dX, dZ/dY) at arbitrary ground coordinates.
 
         The gradient is estimated at every cell centre by central differences
@@ -520,16 +490,16 @@ class DEM:
         >>> round(float(gx), 12), round(float(gy), 12)
         (0.05, -0.02)
         """
-        outside = _check_choice("outside", outside, OUTSIDE_MODES)
+        outside = choice(outside, "outside", OUTSIDE_MODES)
         X, Y, masked = _coordinates(X, Y, outside)
         rows, cols = self.rowcol_of(X.ravel(), Y.ravel())
         gx_grid, gy_grid = self._gradient_grids
-        gx, out, missing_x = _sample_bilinear(gx_grid, rows, cols)
-        gy, _, missing_y = _sample_bilinear(gy_grid, rows, cols)
+        gx, out, missing_x = sample_bilinear(gx_grid, rows, cols)
+        gy, _, missing_y = sample_bilinear(gy_grid, rows, cols)
         gx, gy = self._result([gx, gy], out, missing_x | missing_y, masked, X, Y, outside, "gradient")
         return gx, gy
 
-    def slope(self, X, Y, outside: str = "raise"):
+    def slope(self, X: npt.ArrayLike, Y: npt.ArrayLike, outside: str = "raise") -> np.ndarray | np.ma.MaskedArray:
         """Terrain slope angle at arbitrary ground coordinates.
 
         Parameters
@@ -560,21 +530,20 @@ class DEM:
     # ------------------------------------------------------------------ #
     # Internals
     # ------------------------------------------------------------------ #
+    @cached_property
+    def _height_grid(self) -> HoledGrid:
+        return HoledGrid.of(self.heights)
 
     @cached_property
-    def _height_grid(self) -> _Grid:
-        return _Grid.of(self.heights)
+    def _padded_height_grid(self) -> HoledGrid:
+        return HoledGrid.of(keys_pad(keys_pad(self.heights, axis=0), axis=1))
 
     @cached_property
-    def _padded_height_grid(self) -> _Grid:
-        return _Grid.of(_keys_pad(_keys_pad(self.heights, axis=0), axis=1))
-
-    @cached_property
-    def _gradient_grids(self) -> tuple[_Grid, _Grid]:
+    def _gradient_grids(self) -> tuple[HoledGrid, HoledGrid]:
         # dZ/dX along columns; dZ/dY = -dZ/d(row) / cell_size because rows run southwards.
         gx = _central_differences(self.heights, axis=1) / self.cell_size
         gy = -_central_differences(self.heights, axis=0) / self.cell_size
-        return _Grid.of(gx), _Grid.of(gy)
+        return HoledGrid.of(gx), HoledGrid.of(gy)
 
     def _result(self, arrays, out, missing, masked, X, Y, mode, what):
         """Reshape sampled values; raise or mask the invalid points."""
@@ -612,7 +581,7 @@ class DEM:
 
 
 # --------------------------------------------------------------------------- #
-# Sampling helpers (all vectorised over flat arrays of fractional row/col)
+# The bilinear surface on a grid, coordinate checks, gradients
 # --------------------------------------------------------------------------- #
 
 
@@ -636,20 +605,20 @@ class GridHeights:
     heights, shape (rows, cols), m.
     """
 
-    def __init__(self, dem: DEM, X):
+    def __init__(self, dem: DEM, X: npt.ArrayLike) -> None:
         self.dem = dem
         nx = dem.shape[1]
         cols = (np.asarray(X, dtype=float) - dem.x_origin) / dem.cell_size
-        self.out_c = (cols < -1e-9) | (cols > nx - 1 + 1e-9)
+        self.out_c = (cols < -EDGE_TOLERANCE) | (cols > nx - 1 + EDGE_TOLERANCE)
         cc = np.clip(cols, 0, nx - 1)
         self.c0 = np.minimum(np.floor(cc), nx - 2).astype(np.intp)
         self.u = (cc - self.c0).astype(np.float32)
 
-    def __call__(self, Y):
+    def __call__(self, Y: npt.ArrayLike) -> np.ndarray:
         dem = self.dem
         ny = dem.shape[0]
         rows = (dem.y_origin - np.asarray(Y, dtype=float)) / dem.cell_size
-        out_r = (rows < -1e-9) | (rows > ny - 1 + 1e-9)
+        out_r = (rows < -EDGE_TOLERANCE) | (rows > ny - 1 + EDGE_TOLERANCE)
         rc = np.clip(rows, 0, ny - 1)
         i0 = np.minimum(np.floor(rc), ny - 2).astype(np.intp)
         t = (rc - i0).astype(np.float32)[:, None]
@@ -665,35 +634,7 @@ class GridHeights:
         return h
 
 
-@dataclass(frozen=True)
-class _Grid:
-    """A grid with NaN holes split into finite values (holes set to 0) and a hole mask."""
-
-    values: np.ndarray
-    missing: np.ndarray
-    any_missing: bool = True
-
-    @classmethod
-    def of(cls, grid: np.ndarray) -> _Grid:
-        missing = np.isnan(grid)
-        return cls(np.ascontiguousarray(np.where(missing, 0.0, grid)), missing, bool(missing.any()))
-
-
-def _check_choice(name: str, value, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise InputError(f"{name} must be one of {', '.join(map(repr, choices))}; got {value!r}")
-    return value
-
-
-def _check_epsg(value, name: str) -> int | None:
-    if value is None:
-        return None
-    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 < value < _USER_DEFINED:
-        return int(value)
-    raise InputError(f"{name} must be None or an EPSG code 1..32766, got {value!r}")
-
-
-def _coordinates(X, Y, mode: str):
+def _coordinates(X: npt.ArrayLike, Y: npt.ArrayLike, mode: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Broadcast X, Y to float arrays; return them and the mask of masked input entries."""
     mask_x, mask_y = np.ma.getmaskarray(X), np.ma.getmaskarray(Y)
     try:
@@ -720,89 +661,6 @@ def _coordinates(X, Y, mode: str):
     return X, Y, masked
 
 
-def _inside(rows, cols, lo, hi_row, hi_col):
-    tol = _EDGE_TOLERANCE
-    return (rows >= lo - tol) & (rows <= hi_row + tol) & (cols >= lo - tol) & (cols <= hi_col + tol)
-
-
-def _sample_nearest(heights: np.ndarray, rows, cols):
-    ny, nx = heights.shape
-    out = ~_inside(rows, cols, -0.5, ny - 0.5, nx - 0.5)
-    r = np.clip(np.floor(rows + 0.5), 0, ny - 1).astype(np.intp)
-    c = np.clip(np.floor(cols + 0.5), 0, nx - 1).astype(np.intp)
-    values = heights[r, c]
-    missing = np.isnan(values)
-    return np.where(missing, 0.0, values), out, missing
-
-
-def _cell_and_fraction(pos, n):
-    """Lower stencil index i0 in 0..n-2 and fraction t in [0, 1] with pos = i0 + t (clipped into the grid)."""
-    pos = np.clip(pos, 0.0, n - 1.0)
-    i0 = np.minimum(np.floor(pos), n - 2).astype(np.intp)
-    return i0, pos - i0
-
-
-def _convolve(grid: _Grid, r0, c0, row_weights, col_weights):
-    """Sum of w_row[k] * w_col[l] * grid[r0 + k, c0 + l]; a hole counts where the weight is non-zero."""
-    values = np.zeros(r0.shape)
-    missing = np.zeros(r0.shape, dtype=bool)
-    nx = grid.values.shape[1]
-    flat = grid.values.ravel()
-    holes = grid.missing.ravel()
-    base = r0 * nx + c0  # flat indices: one gather per neighbour instead of 2-D fancy indexing
-    for k, wr in enumerate(row_weights):
-        for l, wc in enumerate(col_weights):
-            w = wr * wc
-            idx = base + (k * nx + l)
-            values += w * flat.take(idx)
-            if grid.any_missing:
-                missing |= (w != 0.0) & holes.take(idx)
-    return values, missing
-
-
-def _sample_bilinear(grid: _Grid, rows, cols):
-    ny, nx = grid.values.shape
-    out = ~_inside(rows, cols, 0.0, ny - 1.0, nx - 1.0)
-    r0, t = _cell_and_fraction(rows, ny)
-    c0, u = _cell_and_fraction(cols, nx)
-    values, missing = _convolve(grid, r0, c0, (1.0 - t, t), (1.0 - u, u))
-    return values, out, missing
-
-
-def _keys_weights(t):
-    """Keys' cubic convolution weights (a = -1/2) of the samples at offsets -1, 0, 1, 2 for 0 <= t <= 1."""
-    return (
-        ((2.0 - t) * t - 1.0) * t / 2.0,
-        ((3.0 * t - 5.0) * t * t + 2.0) / 2.0,
-        ((4.0 - 3.0 * t) * t + 1.0) * t / 2.0,
-        (t - 1.0) * t * t / 2.0,
-    )
-
-
-def _keys_pad(grid: np.ndarray, axis: int) -> np.ndarray:
-    """Add one extrapolated row/column on both sides along `axis` (Keys' end condition).
-
-    f(-1) = 3 f(0) - 3 f(1) + f(2) is exact for quadratics; with only two
-    samples the linear rule f(-1) = 2 f(0) - f(1) is used. NaN propagates.
-    """
-    a = np.moveaxis(grid, axis, 0)
-    if a.shape[0] >= 3:
-        first, last = 3.0 * a[0] - 3.0 * a[1] + a[2], 3.0 * a[-1] - 3.0 * a[-2] + a[-3]
-    else:
-        first, last = 2.0 * a[0] - a[1], 2.0 * a[-1] - a[-2]
-    return np.moveaxis(np.concatenate([first[None], a, last[None]]), 0, axis)
-
-
-def _sample_bicubic(padded: _Grid, rows, cols):
-    ny, nx = padded.values.shape[0] - 2, padded.values.shape[1] - 2
-    out = ~_inside(rows, cols, 0.0, ny - 1.0, nx - 1.0)
-    r0, t = _cell_and_fraction(rows, ny)
-    c0, u = _cell_and_fraction(cols, nx)
-    # In the padded grid, original index i sits at i + 1, so offsets -1..2 start at r0.
-    values, missing = _convolve(padded, r0, c0, _keys_weights(t), _keys_weights(u))
-    return values, out, missing
-
-
 def _central_differences(heights: np.ndarray, axis: int) -> np.ndarray:
     """Derivative per grid step along `axis`: central where possible, else one-sided, else NaN."""
     step = np.diff(heights, axis=axis)
@@ -812,413 +670,3 @@ def _central_differences(heights: np.ndarray, axis: int) -> np.ndarray:
     before = np.concatenate([nan, step], axis=axis)  # f(i) - f(i-1)
     after = np.concatenate([step, nan], axis=axis)  # f(i+1) - f(i)
     return np.where(np.isnan(before), after, np.where(np.isnan(after), before, 0.5 * (before + after)))
-
-
-# --------------------------------------------------------------------------- #
-# Files
-# --------------------------------------------------------------------------- #
-
-
-def _existing_file(path) -> Path:
-    path = Path(path)
-    if not path.exists():
-        raise DemFileNotFoundError(f"DEM file not found: '{path}'")
-    if not path.is_file():
-        raise RasterFormatError(f"'{path}' is not a file")
-    return path
-
-
-def _make_dem(path: Path, heights, x_origin, y_origin, cell_size, nodata, epsg=None) -> DEM:
-    try:
-        return DEM(heights, x_origin, y_origin, cell_size, nodata, epsg)
-    except (DemError, InputError) as error:
-        raise RasterFormatError(f"'{path}': {error}") from error
-
-
-def read_dem(path) -> DEM:
-    """Read a DEM file, choosing the format by the file-name suffix.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        ``.asc`` for an ESRI ASCII grid, ``.tif`` or ``.tiff`` for a GeoTIFF
-        (case-insensitive).
-
-    Returns
-    -------
-    DEM
-
-    Raises
-    ------
-    DemFileNotFoundError
-        If the file does not exist (also a :class:`FileNotFoundError`).
-    RasterFormatError
-        For an unknown suffix or a malformed file.
-
-    See Also
-    --------
-    read_esri_ascii, read_geotiff_dem
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> dem = DEM(np.arange(6.0).reshape(2, 3), x_origin=0.0, y_origin=10.0, cell_size=10.0)
-    >>> with tempfile.TemporaryDirectory() as folder:
-    ...     for name in ("dem.asc", "dem.tif"):
-    ...         write = write_esri_ascii if name.endswith(".asc") else write_geotiff_dem
-    ...         write(dem, pathlib.Path(folder) / name)
-    ...         back = read_dem(pathlib.Path(folder) / name)
-    ...         print(name, back.shape, back.x_origin, back.y_origin, back.cell_size, float(back.heights[1, 2]))
-    dem.asc (2, 3) 0.0 10.0 10.0 5.0
-    dem.tif (2, 3) 0.0 10.0 10.0 5.0
-    """
-    path = _existing_file(path)
-    suffix = path.suffix.lower()
-    if suffix == ".asc":
-        return read_esri_ascii(path)
-    if suffix in (".tif", ".tiff"):
-        return read_geotiff_dem(path)
-    raise RasterFormatError(
-        f"cannot tell the DEM format of '{path}' from its suffix '{path.suffix}': "
-        f"use .asc (ESRI ASCII grid) or .tif/.tiff (GeoTIFF), or call read_esri_ascii/read_geotiff_dem"
-    )
-
-
-# ---- ESRI ASCII grid ------------------------------------------------------ #
-
-_ASC_KEYS = ("ncols", "nrows", "xllcorner", "yllcorner", "xllcenter", "yllcenter", "cellsize", "nodata_value")
-
-
-def read_esri_ascii(path) -> DEM:
-    """Read an ESRI ASCII grid (``.asc``).
-
-    The header has one ``key value`` pair per line, keys case-insensitive and
-    in any order: ``ncols``, ``nrows``, ``cellsize``, either ``xllcorner`` and
-    ``yllcorner`` (lower-left corner of the lower-left cell) or ``xllcenter``
-    and ``yllcenter`` (its centre), and optionally ``nodata_value`` (default
-    -9999). Then follow nrows x ncols heights, north row first, separated by
-    any whitespace.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-
-    Returns
-    -------
-    DEM
-
-    Raises
-    ------
-    DemFileNotFoundError
-        If the file does not exist.
-    RasterFormatError
-        For a missing, repeated or unknown header key, a non-numeric or
-        non-finite value, a non-integer or non-positive ncols/nrows, a
-        cellsize <= 0, or a number of heights different from nrows x ncols.
-        The message names the file and the offending line.
-    """
-    path = _existing_file(path)
-
-    def fail(message: str, line: int | None = None) -> RasterFormatError:
-        return RasterFormatError(f"'{path}'{'' if line is None else f', line {line}'}: {message}")
-
-    try:
-        lines = path.read_text(encoding="ascii").splitlines()
-    except UnicodeDecodeError as error:
-        raise fail(f"not an ESRI ASCII grid: non-ASCII byte at offset {error.start}") from None
-
-    header: dict[str, tuple[str, int]] = {}  # key -> (value text, line number)
-    data_start = len(lines)
-    for number, line in enumerate(lines, start=1):
-        tokens = line.split()
-        if not tokens:
-            continue
-        try:
-            float(tokens[0])
-        except ValueError:
-            pass  # not a number: a header line
-        else:
-            data_start = number - 1
-            break
-        key = tokens[0].lower()
-        if len(tokens) != 2:
-            raise fail(f"a header line must be 'key value', got {line.strip()!r}", number)
-        if key not in _ASC_KEYS:
-            raise fail(f"unknown header key {tokens[0]!r} (expected {', '.join(_ASC_KEYS)})", number)
-        if key in header:
-            raise fail(f"header key {tokens[0]!r} appears twice", number)
-        header[key] = (tokens[1], number)
-
-    def number_of(key: str) -> float:
-        if key not in header:
-            raise fail(f"missing header key {key!r}")
-        text, line = header[key]
-        try:
-            value = float(text)
-        except ValueError:
-            raise fail(f"header key {key!r} has a non-numeric value {text!r}", line) from None
-        if not math.isfinite(value):
-            raise fail(f"header key {key!r} must be finite, got {text!r}", line)
-        return value
-
-    size = {}
-    for key in ("ncols", "nrows"):
-        value = number_of(key)
-        if value != int(value) or value < 1:
-            raise fail(f"{key} must be a positive integer, got {header[key][0]!r}", header[key][1])
-        size[key] = int(value)
-    ncols, nrows = size["ncols"], size["nrows"]
-    cellsize = number_of("cellsize")
-    if cellsize <= 0.0:
-        raise fail(f"cellsize must be > 0, got {header['cellsize'][0]!r}", header["cellsize"][1])
-    nodata = number_of("nodata_value") if "nodata_value" in header else -9999.0
-
-    corner = [k for k in ("xllcorner", "yllcorner") if k in header]
-    centre = [k for k in ("xllcenter", "yllcenter") if k in header]
-    if corner and centre:
-        raise fail(f"the header mixes {corner + centre}; give xll/yll either as corner or as center")
-    if centre:
-        x_origin = number_of("xllcenter")
-        y_origin = number_of("yllcenter") + (nrows - 1) * cellsize
-    else:
-        x_origin = number_of("xllcorner") + 0.5 * cellsize
-        y_origin = number_of("yllcorner") + (nrows - 0.5) * cellsize
-
-    data_lines = lines[data_start:]
-    tokens = " ".join(data_lines).split()
-    expected = nrows * ncols
-    if len(tokens) != expected:
-        raise fail(
-            f"expected nrows x ncols = {nrows} x {ncols} = {expected} heights after the header, found {len(tokens)}"
-        )
-    try:
-        values = np.array(tokens, dtype=np.float64)
-    except ValueError:
-        for offset, line in enumerate(data_lines):
-            for token in line.split():
-                try:
-                    float(token)
-                except ValueError:
-                    raise fail(f"non-numeric height {token!r}", data_start + offset + 1) from None
-        values = np.array([float(token) for token in tokens])
-    if not np.isfinite(values).all():
-        bad = tokens[int(np.flatnonzero(~np.isfinite(values))[0])]
-        raise fail(f"non-finite height {bad!r}; mark missing cells with NODATA_value")
-    return _make_dem(path, values.reshape(nrows, ncols), x_origin, y_origin, cellsize, nodata)
-
-
-def write_esri_ascii(dem: DEM, path, *, fmt: str = "%.3f", header: str = "corner") -> None:
-    """Write a DEM as an ESRI ASCII grid.
-
-    Parameters
-    ----------
-    dem : DEM
-    path : str or os.PathLike
-        Output file (overwritten).
-    fmt : str, optional
-        printf-style format of the heights, default ``"%.3f"`` (1 mm). No-data
-        cells are written as ``repr(dem.nodata)``, the same text as the
-        ``NODATA_value`` header line.
-    header : {"corner", "center"}, optional
-        Write ``xllcorner``/``yllcorner`` (default) or ``xllcenter``/``yllcenter``.
-
-    Notes
-    -----
-    One line per grid row, north row first, ``\\n`` line ends; the output is
-    byte-for-byte reproducible.
-    """
-    header = _check_choice("header", header, ("corner", "center"))
-    ny, nx = dem.shape
-    if header == "corner":
-        xmin, ymin, _, _ = dem.bounds
-        position = [("xllcorner", xmin), ("yllcorner", ymin)]
-    else:
-        xmin, ymin, _, _ = dem.valid_bounds
-        position = [("xllcenter", xmin), ("yllcenter", ymin)]
-    nodata_text = repr(dem.nodata)
-    lines = [f"ncols {nx}", f"nrows {ny}"]
-    lines += [f"{key} {value!r}" for key, value in position]
-    lines += [f"cellsize {dem.cell_size!r}", f"NODATA_value {nodata_text}"]
-    missing = np.isnan(dem.heights)
-    text = np.where(missing, nodata_text, np.char.mod(fmt, np.where(missing, 0.0, dem.heights)))
-    lines += [" ".join(row) for row in text.tolist()]
-    Path(path).write_text("\n".join(lines) + "\n", encoding="ascii", newline="\n")
-
-
-# ---- GeoTIFF -------------------------------------------------------------- #
-
-
-def _geo_keys(values, path: Path) -> dict[int, int]:
-    """Short-valued GeoKeys of a GeoKeyDirectoryTag (keys stored in other tags are skipped)."""
-    values = [int(v) for v in values]
-    if len(values) < 4 or values[0] != 1:
-        raise RasterFormatError(f"'{path}': malformed GeoKeyDirectoryTag (header {values[:4]})")
-    count = values[3]
-    if len(values) < 4 + 4 * count:
-        raise RasterFormatError(f"'{path}': GeoKeyDirectoryTag announces {count} keys but is truncated")
-    keys = {}
-    for i in range(count):
-        key, location, _, value = values[4 + 4 * i : 8 + 4 * i]
-        if location == 0:
-            keys[key] = value
-    return keys
-
-
-def read_geotiff_dem(path) -> DEM:
-    """Read a single-band GeoTIFF DEM.
-
-    The georeference comes from ModelPixelScaleTag + ModelTiepointTag (one
-    tiepoint, at any raster position) or from an axis-aligned
-    ModelTransformationTag. GTRasterTypeGeoKey selects the pixel
-    registration: PixelIsArea (the default) puts raster position (i, j) at
-    the upper-left *corner* of pixel (i, j); PixelIsPoint puts it at the pixel
-    *centre*. The GDAL_NODATA tag, if present, gives the no-data value; NaN
-    pixels are no data as well. ProjectedCSTypeGeoKey becomes ``DEM.epsg``.
-    Only the first image of a multi-image file is read.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-
-    Returns
-    -------
-    DEM
-
-    Raises
-    ------
-    DemFileNotFoundError
-        If the file does not exist.
-    RasterFormatError
-        If the file is not a TIFF, has more than one band or a non-numeric
-        sample type, lacks the georeference tags, is rotated or sheared
-        (ModelTransformationTag with off-diagonal terms), has several
-        tiepoints, non-square or south-up pixels, geographic (degree)
-        coordinates or non-metre units, or an unreadable GDAL_NODATA value.
-    """
-    import tifffile
-
-    path = _existing_file(path)
-    try:
-        with tifffile.TiffFile(path) as tif:
-            page = tif.pages[0]
-            tags = {tag.code: tag.value for tag in page.tags}
-            samples = int(page.samplesperpixel)
-            data = page.asarray() if samples == 1 else None
-    except (tifffile.TiffFileError, ValueError, IndexError) as error:
-        raise RasterFormatError(f"'{path}' is not a readable TIFF file: {error}") from None
-    if samples != 1 or data.ndim != 2:
-        raise RasterFormatError(f"'{path}': a DEM GeoTIFF must have one band, this one has {samples}")
-    if data.dtype.kind not in "fiu":
-        raise RasterFormatError(f"'{path}': unsupported sample type {data.dtype} (need integers or floats)")
-
-    keys = _geo_keys(tags[_TAG_GEO_KEY_DIRECTORY], path) if _TAG_GEO_KEY_DIRECTORY in tags else {}
-    if keys.get(_KEY_MODEL_TYPE, _MODEL_TYPE_PROJECTED) != _MODEL_TYPE_PROJECTED:
-        geographic = keys[_KEY_MODEL_TYPE] == _MODEL_TYPE_GEOGRAPHIC
-        kind = "geographic (longitude/latitude)" if geographic else "non-projected"
-        raise RasterFormatError(
-            f"'{path}': the grid is in {kind} coordinates (GTModelTypeGeoKey = {keys[_KEY_MODEL_TYPE]}); "
-            f"a DEM needs projected coordinates in metres: reproject it first"
-        )
-    units = ((_KEY_PROJ_LINEAR_UNITS, "ProjLinearUnitsGeoKey"), (_KEY_VERTICAL_UNITS, "VerticalUnitsGeoKey"))
-    for key, name in units:
-        if keys.get(key, _UNIT_METRE) != _UNIT_METRE:
-            raise RasterFormatError(f"'{path}': {name} = {keys[key]}, but only metres (9001) are supported")
-    raster_type = keys.get(_KEY_RASTER_TYPE, _RASTER_PIXEL_IS_AREA)
-    if raster_type not in (_RASTER_PIXEL_IS_AREA, _RASTER_PIXEL_IS_POINT):
-        raise RasterFormatError(f"'{path}': unknown GTRasterTypeGeoKey value {raster_type} (1 = area, 2 = point)")
-    epsg = keys.get(_KEY_PROJECTED_CS)
-    epsg = epsg if epsg is not None and 0 < epsg < _USER_DEFINED else None
-
-    scale, tiepoint = tags.get(_TAG_MODEL_PIXEL_SCALE), tags.get(_TAG_MODEL_TIEPOINT)
-    transformation = tags.get(_TAG_MODEL_TRANSFORMATION)
-    if transformation is not None:
-        if scale is not None or tiepoint is not None:
-            raise RasterFormatError(f"'{path}': has both ModelTransformationTag and ModelPixelScale/ModelTiepoint tags")
-        m = np.asarray(transformation, dtype=np.float64)
-        if m.size != 16:
-            raise RasterFormatError(f"'{path}': ModelTransformationTag must hold 16 values, has {m.size}")
-        m = m.reshape(4, 4)
-        if m[0, 1] != 0.0 or m[1, 0] != 0.0:
-            raise RasterFormatError(
-                f"'{path}': the grid is rotated or sheared (ModelTransformationTag off-diagonal terms "
-                f"{m[0, 1]!r}, {m[1, 0]!r}); only north-up grids are supported: resample it first (e.g. gdalwarp)"
-            )
-        sx, sy, i, j, x_tie, y_tie = m[0, 0], -m[1, 1], 0.0, 0.0, m[0, 3], m[1, 3]
-    else:
-        if scale is None or tiepoint is None:
-            raise RasterFormatError(
-                f"'{path}' has no georeference: it needs ModelPixelScaleTag (33550) and ModelTiepointTag "
-                f"(33922), or ModelTransformationTag (34264)"
-            )
-        if len(scale) < 2 or len(tiepoint) < 6 or len(tiepoint) % 6:
-            raise RasterFormatError(f"'{path}': malformed ModelPixelScaleTag {scale} or ModelTiepointTag {tiepoint}")
-        if len(tiepoint) > 6:
-            raise RasterFormatError(
-                f"'{path}': {len(tiepoint) // 6} tiepoints (a control-point georeference) are not supported; "
-                f"only one tiepoint plus a pixel scale"
-            )
-        sx, sy = float(scale[0]), float(scale[1])
-        i, j, _, x_tie, y_tie, _ = (float(v) for v in tiepoint)
-    if not (sx > 0.0 and sy > 0.0):
-        raise RasterFormatError(
-            f"'{path}': pixel size ({sx!r}, {sy!r}) must be positive in X and Y (a north-up grid with row 0 north)"
-        )
-    if abs(sx - sy) > 1e-9 * sx:
-        raise RasterFormatError(f"'{path}': non-square pixels {sx!r} x {sy!r} m are not supported")
-
-    # Raster position of the centre of pixel (0, 0): (0.5, 0.5) for PixelIsArea, (0, 0) for PixelIsPoint.
-    centre = 0.5 if raster_type == _RASTER_PIXEL_IS_AREA else 0.0
-    x_origin = x_tie + (centre - i) * sx
-    y_origin = y_tie - (centre - j) * sy
-
-    nodata = -9999.0
-    if _TAG_GDAL_NODATA in tags:
-        text = str(tags[_TAG_GDAL_NODATA]).strip().strip("\x00")
-        try:
-            value = float(text)
-        except ValueError:
-            raise RasterFormatError(f"'{path}': GDAL_NODATA tag {text!r} is not a number") from None
-        if math.isfinite(value):
-            nodata = value
-    return _make_dem(path, data.astype(np.float64), x_origin, y_origin, sx, nodata, epsg)
-
-
-def write_geotiff_dem(dem: DEM, path, crs_epsg: int | None = None, *, dtype: str = "float64") -> None:
-    """Write a DEM as a single-band GeoTIFF (PixelIsArea, uncompressed).
-
-    Parameters
-    ----------
-    dem : DEM
-    path : str or os.PathLike
-        Output file (overwritten).
-    crs_epsg : int, optional
-        EPSG code of the projected CRS, written as ProjectedCSTypeGeoKey.
-        Default: ``dem.epsg`` (none for a local ground system).
-    dtype : {"float64", "float32"}, optional
-        Sample type. float64 (default) stores the heights exactly.
-
-    Notes
-    -----
-    Tags written (by :func:`photolib.raster.geotiff_tags`): ModelPixelScaleTag (33550) =
-    (cell_size, cell_size, 0); ModelTiepointTag (33922) tying raster (0, 0) to the
-    upper-left corner of the grid; GeoKeyDirectoryTag (34735) with GTModelTypeGeoKey =
-    projected, GTRasterTypeGeoKey = RasterPixelIsArea, ProjLinearUnitsGeoKey = metre and,
-    with an EPSG code, ProjectedCSTypeGeoKey; GDAL_NODATA (42113) as ASCII text. No-data cells
-    hold the nodata value (as stored in `dtype`). The output is byte-for-byte
-    reproducible (no time stamp).
-    """
-    import tifffile
-
-    if dtype not in ("float32", "float64"):
-        raise InputError(f"dtype must be 'float32' or 'float64', got {dtype!r}")
-    epsg = dem.epsg if crs_epsg is None else _check_epsg(crs_epsg, "crs_epsg")
-    nodata = float(np.dtype(dtype).type(dem.nodata))
-    data = np.where(np.isnan(dem.heights), nodata, dem.heights).astype(dtype)
-
-    from .raster import Georeference, geotiff_tags  # raster builds on dem; imported here to avoid a cycle
-
-    georef = Georeference(dem.x_origin, dem.y_origin, dem.cell_size, dem.shape, epsg)
-    extratags = geotiff_tags(georef, nodata=nodata)
-    tifffile.imwrite(
-        Path(path), data, photometric="minisblack", metadata=None, software="photolib", extratags=extratags
-    )

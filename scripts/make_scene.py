@@ -26,9 +26,9 @@ try:
 except ImportError:  # a checkout without photolib installed
     sys.path.insert(0, str(REPO))
 
+from photolib import write_geotiff, write_image  # noqa: E402
 from photolib.errors import PhotolibError  # noqa: E402
 from photolib.io import load_project  # noqa: E402
-from photolib.raster import write_geotiff, write_image  # noqa: E402
 from photolib.workbook.datasets import data_path  # noqa: E402
 from photolib.workbook.scene import load_scene  # noqa: E402
 

@@ -30,10 +30,12 @@ from scipy import ndimage
 
 REPO = Path(__file__).resolve().parent.parent
 try:
-    from photolib.dem import DEM, read_esri_ascii, read_geotiff_dem, write_esri_ascii, write_geotiff_dem
+    from photolib.dem import DEM
+    from photolib.demfile import read_esri_ascii, read_geotiff_dem, write_esri_ascii, write_geotiff_dem
 except ImportError:  # running from a checkout without photolib installed
     sys.path.insert(0, str(REPO))
-    from photolib.dem import DEM, read_esri_ascii, read_geotiff_dem, write_esri_ascii, write_geotiff_dem
+    from photolib.dem import DEM
+    from photolib.demfile import read_esri_ascii, read_geotiff_dem, write_esri_ascii, write_geotiff_dem
 
 DATA_DIR = REPO / "data"
 ASC_NAME = "terrain_dem.asc"

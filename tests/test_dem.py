@@ -9,16 +9,9 @@ import pytest
 import tifffile
 
 import photolib.dem as dem_module
-from photolib.dem import (
-    DEM,
-    DemFileNotFoundError,
-    read_dem,
-    read_esri_ascii,
-    read_geotiff_dem,
-    write_esri_ascii,
-    write_geotiff_dem,
-)
-from photolib.errors import DemError, InputError, OutsideDemError, RasterFormatError
+from photolib.dem import DEM
+from photolib.demfile import read_dem, read_esri_ascii, read_geotiff_dem, write_esri_ascii, write_geotiff_dem
+from photolib.errors import DemError, DemFileNotFoundError, InputError, OutsideDemError, RasterFormatError
 
 REPO = Path(__file__).resolve().parent.parent
 METHODS = ["nearest", "bilinear", "bicubic"]

@@ -3,14 +3,18 @@ import pytest
 from scipy import ndimage
 from skimage.registration import phase_cross_correlation
 
-from photolib.dem import DEM, read_dem
+from photolib.dem import DEM
+from photolib.demfile import read_dem
 from photolib.errors import BehindCameraError, ImageSizeError, MemoryBudgetError, OutsideDemError
+from photolib.grid import Georeference
+from photolib.gridmap import DemHeights as _DemHeights
 from photolib.io import load_project
 from photolib.orientation import Camera, Photo
-from photolib.ortho import _DemHeights, depth_map, first_surface_distance, orthophoto
-from photolib.raster import Georeference, read_geotiff
+from photolib.ortho import orthophoto
+from photolib.rasterfile import read_geotiff
 from photolib.rectify import rectify_object_space
 from photolib.sensor import Sensor
+from photolib.visibility import depth_map, first_surface_distance
 from photolib.workbook.datasets import data_path
 from photolib.workbook.scene import ground_texture, load_scene, ridge_dem, synthetic_photo
 

@@ -2,19 +2,11 @@ import numpy as np
 import pytest
 import tifffile
 
-from photolib.dem import read_geotiff_dem
+from photolib.demfile import read_geotiff_dem
 from photolib.errors import ImageFileError, InputError, MemoryBudgetError, RasterFormatError
-from photolib.raster import (
-    Georeference,
-    check_memory,
-    epsg_from_crs,
-    read_geotiff,
-    read_image,
-    read_world_file,
-    world_file_path,
-    write_geotiff,
-    write_image,
-)
+from photolib.grid import Georeference, epsg_from_crs
+from photolib.raster import check_memory
+from photolib.rasterfile import read_geotiff, read_image, read_world_file, world_file_path, write_geotiff, write_image
 
 GEO = Georeference(x_origin=500_000.25, y_origin=4_100_000.75, cell_size=0.5, shape=(300, 517), epsg=32639)
 

@@ -5,16 +5,17 @@ from scipy import ndimage
 from photolib.collinearity import collinearity, inverse_collinearity
 from photolib.dem import DEM
 from photolib.errors import BehindCameraError, ImageSizeError, InputError, MemoryBudgetError
+from photolib.grid import Georeference
+from photolib.gridmap import collinearity_grid
+from photolib.kernels import resample
 from photolib.orientation import Camera, Photo
-from photolib.raster import Georeference, read_geotiff
+from photolib.rasterfile import read_geotiff
 from photolib.rectify import (
-    collinearity_grid,
     image_footprint,
     nominal_gsd,
     rectification_homography,
     rectify_image_space,
     rectify_object_space,
-    resample,
 )
 from photolib.sensor import Sensor
 from photolib.workbook.scene import ground_texture, synthetic_photo

@@ -1,0 +1,421 @@
+"""The block engine of object-space rectification and orthophotos: a ground grid mapped into a photo.
+
+Both :func:`photolib.rectify.rectify_object_space` and :func:`photolib.ortho.orthophoto`
+are inverse mappings (lecture 5, section 5, steps 3-6): every cell centre (X, Y) of a
+north-up grid gets a height Z (a plane's, or the DEM's), goes into the photo by the
+collinearity equations (:func:`collinearity_grid`) and into pixels by the sensor, and the
+grey value there is resampled (:func:`photolib.kernels.resample`).  :class:`GridMapper`
+does this for a block of grid rows; :func:`map_grid` runs the blocks on a few threads
+(:func:`photolib._blocks.block_imap`) into memory or streams them into GeoTIFF files, so
+a grid of any size is processed in bounded memory.
+
+Cell codes of the results (:data:`CODES`): 0 valid, 1 outside the photo (or behind the
+camera), 2 hidden from the camera (orthophoto with occlusion masking), 3 no terrain
+height (outside the DEM or a DEM hole), 4 the source pixels are no-data.  Cells with a
+code > 0 hold the nodata value in every band; in valid cells of integer images a band
+value that equals nodata is moved one step away (0 becomes 1), so that no valid cell
+reads as nodata (GDAL applies GDAL_NODATA band by band; :func:`fill_nodata`).
+
+Examples
+--------
+>>> from photolib.orientation import Camera, Photo
+>>> p1 = Photo(Camera(0.008, -0.012, 152.14), 2, 3, 6.1, 1114, 862, 1600)
+>>> x, y = collinearity_grid(p1, np.array([1260.0]), np.array([1410.0]), 210.0)
+>>> print(np.round([x[0, 0], y[0, 0]], 3))
+[29.518 51.438]
+>>> check_nodata(np.dtype(np.uint8), None), fill_nodata(np.array([0, 7], np.uint8), np.array([True, False]), 0)
+(0, array([1, 0], dtype=uint8))
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import threading
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from ._blocks import block_imap, block_starts
+from ._checks import instance_of
+from .collinearity import collinearity_offsets, depth
+from .dem import DEM
+from .errors import InputError
+from .grid import Georeference
+from .kernels import as_bands, resample
+from .orientation import Photo
+from .raster import check_memory
+from .rasterfile import write_geotiff
+from .sensor import Sensor
+
+__all__ = [
+    "CODES",
+    "VALID",
+    "OUTSIDE",
+    "OCCLUDED",
+    "NO_HEIGHT",
+    "NO_SOURCE",
+    "BLOCK_CELLS",
+    "collinearity_grid",
+    "check_inputs",
+    "check_nodata",
+    "fill_nodata",
+    "code_counts",
+    "PlaneHeights",
+    "DemHeights",
+    "GridMapper",
+    "map_grid",
+]
+
+#: Cell codes of a rectified image or orthophoto.
+CODES = {0: "valid", 1: "outside photo", 2: "occluded", 3: "no DEM height", 4: "no source data"}
+VALID, OUTSIDE, OCCLUDED, NO_HEIGHT, NO_SOURCE = 0, 1, 2, 3, 4
+
+#: Grid cells processed per block (about 20 MB of temporaries each).
+BLOCK_CELLS = 1 << 18
+
+#: What the occlusion test gets: X (cols,), Y (rows,), Z, pixel rows and cols, the candidate cells -> hidden.
+_OcclusionTest = Callable[[np.ndarray, np.ndarray, object, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+def collinearity_grid(photo: Photo, X: npt.ArrayLike, Y: npt.ArrayLike, Z: float | npt.ArrayLike) -> tuple:
+    """The collinearity equations on a north-up grid block, in float32, by broadcasting.
+
+    Evaluates the generated equations of :func:`photolib.collinearity.collinearity`
+    (the same code, through :func:`photolib.collinearity.collinearity_offsets`) with the
+    ground coordinates centred on the perspective centre first, dX = X - X0 etc. in
+    float64, then cast to float32: the image coordinates carry an error of about 1e-7
+    relative (below 0.001 px for a 23 cm frame), and the grid's structure (X per column,
+    Y per row) makes the rotation cost one multiply per row or column instead of per cell.
+
+    Parameters
+    ----------
+    photo : Photo
+    X : ndarray, shape (cols,)
+        Cell-centre X of the columns, m.
+    Y : ndarray, shape (rows,)
+        Cell-centre Y of the rows, m.
+    Z : float or ndarray, shape (rows, cols)
+        Heights, m (a float: a horizontal plane).
+
+    Returns
+    -------
+    x, y : ndarray of float32, shape (rows, cols)
+        Image coordinates, mm.  Cells behind the camera get values too (mirrored);
+        test them with :func:`photolib.collinearity.depth`.
+    """
+    dX = (np.asarray(X, dtype=float) - photo.X0).astype(np.float32)[None, :]
+    dY = (np.asarray(Y, dtype=float) - photo.Y0).astype(np.float32)[:, None]
+    if np.ndim(Z) == 0:
+        dZ = np.float32(float(Z) - photo.Z0)
+    else:
+        dZ = (np.asarray(Z, dtype=float) - photo.Z0).astype(np.float32)
+    x, y = collinearity_offsets(photo, dX, dY, dZ)
+    shape = (dY.shape[0], dX.shape[1])
+    return np.broadcast_to(x, shape), np.broadcast_to(y, shape)
+
+
+# --------------------------------------------------------------------------- #
+# Inputs and outputs of the engine
+# --------------------------------------------------------------------------- #
+
+
+def check_inputs(photo: Photo, sensor: Sensor, image: npt.ArrayLike) -> None:
+    """A photolib Photo and Sensor, and an image of a numeric sample type that matches the sensor."""
+    instance_of(photo, Photo)
+    instance_of(sensor, Sensor)
+    sensor.check_image(image)
+    if np.asarray(image).dtype.kind not in "uif":
+        raise InputError(f"unsupported image sample type {np.asarray(image).dtype}")
+
+
+def check_nodata(dtype: np.dtype, nodata: float | None) -> float:
+    """The nodata value of an output of sample type ``dtype``: default 0 for integers, -9999 for floats.
+
+    Raises
+    ------
+    InputError
+        A value that the integer type cannot hold.
+    """
+    if nodata is None:
+        return 0 if dtype.kind in "iu" else -9999.0
+    if dtype.kind in "iu":
+        info = np.iinfo(dtype)
+        if not (float(nodata) == int(nodata) and info.min <= int(nodata) <= info.max):
+            raise InputError(f"nodata {nodata!r} is not a value of the image's sample type {dtype}")
+    return nodata
+
+
+def fill_nodata(values: np.ndarray, ok: np.ndarray, nodata: float) -> np.ndarray:
+    """Put nodata where not ok; in valid integer cells, a band value equal to nodata moves one step away.
+
+    GDAL reads GDAL_NODATA per band, so every band of a valid cell must differ from it.
+    """
+    if values.dtype.kind in "iu":
+        okb = ok if values.ndim == ok.ndim else ok[..., None]
+        clash = (values == nodata) & okb
+        if clash.any():
+            values[clash] = nodata + (1 if nodata < np.iinfo(values.dtype).max else -1)
+    values[~ok] = nodata
+    return values
+
+
+def code_counts(counts: np.ndarray) -> dict[str, int]:
+    """Cells per code name, from the counts per code number."""
+    return {CODES[k]: int(counts[k]) for k in sorted(CODES)}
+
+
+# --------------------------------------------------------------------------- #
+# Heights of the grid cells
+# --------------------------------------------------------------------------- #
+
+
+class PlaneHeights:
+    """Heights of a horizontal plane for the engine: ``(X, Y, r0, r1) -> Z`` and the range ``z_range``."""
+
+    def __init__(self, Z: float) -> None:
+        self.Z = float(Z)
+        self.z_range = (self.Z, self.Z)
+
+    def __call__(self, X: np.ndarray, Y: np.ndarray, r0: int | None, r1: int | None) -> float:
+        return self.Z
+
+
+class DemHeights:
+    """The DEM's heights on a grid (:class:`photolib.dem.GridHeights`, NaN: none), with the
+    height range ``z_range`` and the mean ``mean`` of the DEM window under the grid."""
+
+    def __init__(self, dem: DEM, georef: Georeference) -> None:
+        self.dem, self.georef = dem, georef
+        X, Y = georef.cell_centres()
+        r, c = dem.rowcol_of(X[[0, -1]], Y[[0, -1]])
+        ny, nx = dem.shape
+        rr = np.clip(np.floor([min(r), max(r)]).astype(int) + [0, 2], 0, ny)
+        cc = np.clip(np.floor([min(c), max(c)]).astype(int) + [0, 2], 0, nx)
+        window = dem.heights[rr[0] : rr[1], cc[0] : cc[1]]
+        finite = window[np.isfinite(window)] if window.size else np.array([])
+        self.z_range = (float(finite.min()), float(finite.max())) if finite.size else (dem.min_height, dem.max_height)
+        self.mean = float(finite.mean()) if finite.size else dem.mean_height
+        self._grid = dem.grid_heights(X)
+
+    def __call__(self, X: np.ndarray, Y: np.ndarray, r0: int | None, r1: int | None) -> np.ndarray:
+        return self._grid(Y)
+
+
+# --------------------------------------------------------------------------- #
+# The engine
+# --------------------------------------------------------------------------- #
+
+
+class GridMapper:
+    """Inverse mapping of a ground grid into a photo, block by block of rows (lecture steps 3-6).
+
+    Parameters
+    ----------
+    photo, sensor : Photo, Sensor
+    image : ndarray, shape (H, W) or (H, W, bands)
+    georef : Georeference
+        The grid.
+    method : str
+        Resampling method (:data:`photolib.kernels.RESAMPLING`).
+    nodata : float
+    invalid : ndarray of bool, shape (H, W), or None
+        Source pixels without data.
+    heights : PlaneHeights or DemHeights
+        ``(X, Y, r0, r1) -> float or (nb, nc) array`` (NaN: no height), with ``z_range``.
+    occlusion : callable, optional
+        ``(X, Y, Z, rows, cols, candidates) -> hidden (nb, nc)``, for the cells still valid.
+    """
+
+    def __init__(
+        self,
+        photo: Photo,
+        sensor: Sensor,
+        image: npt.ArrayLike,
+        georef: Georeference,
+        method: str,
+        nodata: float,
+        invalid: npt.ArrayLike | None,
+        heights: PlaneHeights | DemHeights,
+        occlusion: _OcclusionTest | None = None,
+    ) -> None:
+        self.photo, self.sensor, self.image, self.src = photo, sensor, np.asarray(image), as_bands(image)
+        self.grey = np.ndim(image) == 2
+        self.georef, self.method, self.nodata = georef, method, nodata
+        self.invalid = None if invalid is None else np.asarray(invalid, dtype=bool)
+        self.heights = heights
+        self.occlusion = occlusion
+        self.X, self.Y = georef.cell_centres()
+        self.in_front = self._all_in_front()
+
+    def _all_in_front(self) -> bool:
+        """True when every cell of the grid lies in front of the camera (checked at the box corners)."""
+        xmin, ymin, xmax, ymax = self.georef.bounds
+        zs = self.heights.z_range
+        box = np.array([[x, y, z] for x in (xmin, xmax) for y in (ymin, ymax) for z in zs], dtype=float)
+        return bool(np.all(depth(self.photo, box) < 0))
+
+    def block(self, r0: int, r1: int) -> tuple[np.ndarray, np.ndarray]:
+        """Values (nb, nc, bands) and codes (nb, nc) of grid rows r0:r1."""
+        X, Y = self.X, self.Y[r0:r1]
+        Z = self.heights(X, Y, r0, r1)
+        codes = np.zeros((Y.size, X.size), dtype=np.uint8)
+        if np.ndim(Z):
+            no_height = np.isnan(Z)
+            if no_height.any():
+                codes[no_height] = NO_HEIGHT
+                Z = np.where(no_height, np.float32(self.photo.Z0 - 1.0), Z)
+        x, y = collinearity_grid(self.photo, X, Y, Z)
+        rows, cols = self.sensor.photo_to_pixel(x, y)
+        if not self.in_front:
+            dX = (X - self.photo.X0)[None, :]
+            dY = (Y - self.photo.Y0)[:, None]
+            dZ = np.asarray(Z, dtype=float) - self.photo.Z0
+            m = self.photo.M[2]
+            behind = (m[0] * dX + m[1] * dY + m[2] * dZ) >= 0
+            rows = np.where(behind, np.float32(-1e6), rows)
+        values, ok = resample(self.src, rows, cols, self.method, invalid=self.invalid)
+        inside = self.sensor.inside(rows, cols)
+        codes[(codes == VALID) & ~inside] = OUTSIDE
+        codes[(codes == VALID) & ~ok] = NO_SOURCE
+        if self.occlusion is not None:
+            cand = codes == VALID
+            if cand.any():
+                hidden = self.occlusion(X, Y, Z, rows, cols, cand)
+                codes[cand & hidden] = OCCLUDED
+        values = fill_nodata(values, codes == VALID, self.nodata)
+        return values, codes
+
+    def blocks(self, block_rows: int, threads: int) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
+        """Yield (r0, values, codes) in order, computing up to ``threads`` blocks at once."""
+        n = self.georef.shape[0]
+        return block_imap(
+            lambda s: (s, *self.block(s, min(s + block_rows, n))), block_starts(n, block_rows), threads=threads
+        )
+
+    def output(self, values: np.ndarray) -> np.ndarray:
+        """A block's values as the output holds them: (nb, nc) for a grey image."""
+        return values[..., 0] if self.grey else values
+
+
+def map_grid(
+    mapper: GridMapper,
+    *,
+    out: str | os.PathLike | None,
+    mask_out: str | os.PathLike | None,
+    block_rows: int | None,
+    threads: int,
+    max_bytes: int | None,
+    what: str,
+) -> tuple[np.ndarray | None, np.ndarray | None, dict[str, int], Path | None]:
+    """Run a :class:`GridMapper` into memory or into GeoTIFF files.
+
+    Parameters
+    ----------
+    mapper : GridMapper
+    out, mask_out : str or Path, optional
+        Write the values (and the cell codes, uint8) as GeoTIFFs, block by block, instead
+        of returning arrays.
+    block_rows : int, optional
+        Grid rows per block (default about :data:`BLOCK_CELLS` cells).
+    threads : int
+        Blocks computed at once.
+    max_bytes : int, optional
+        Memory budget of an in-memory result (:func:`photolib.raster.check_memory`).
+    what : str
+        The result, for the memory message.
+
+    Returns
+    -------
+    image, codes : ndarray or None
+        None when written to a file.
+    counts : dict of str -> int
+        Cells per code name (:func:`code_counts`).
+    path : pathlib.Path or None
+        The GeoTIFF written.
+    """
+    cols = mapper.georef.shape[1]
+    block_rows = max(1, BLOCK_CELLS // cols) if block_rows is None else max(1, int(block_rows))
+    blocks = mapper.blocks(block_rows, max(1, int(threads)))
+    counts = np.zeros(len(CODES), dtype=np.int64)
+    if out is None:
+        image, codes = _into_memory(mapper, blocks, counts, max_bytes, what)
+        return image, codes, code_counts(counts), None
+    path = _into_files(mapper, blocks, counts, out, mask_out)
+    return None, None, code_counts(counts), path
+
+
+def _into_memory(
+    mapper: GridMapper, blocks: Iterator, counts: np.ndarray, max_bytes: int | None, what: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Assemble the blocks into one image and one code array (after checking the memory budget)."""
+    rows, cols = mapper.georef.shape
+    nbands, dtype = mapper.src.shape[2], mapper.src.dtype
+    check_memory(
+        rows * cols * (dtype.itemsize * nbands + 1),
+        f"{what} ({cols} x {rows} cells)",
+        max_bytes=max_bytes,
+        hint="write it to a GeoTIFF instead (out=...), or choose a larger cell size or smaller bounds",
+    )
+    image = np.empty((rows, cols) if mapper.grey else (rows, cols, nbands), dtype=dtype)
+    codes = np.empty((rows, cols), dtype=np.uint8)
+    for r0, v, c in blocks:
+        image[r0 : r0 + c.shape[0]] = mapper.output(v)
+        codes[r0 : r0 + c.shape[0]] = c
+        counts += np.bincount(c.ravel(), minlength=len(CODES))
+    return image, codes
+
+
+def _into_files(
+    mapper: GridMapper,
+    blocks: Iterator,
+    counts: np.ndarray,
+    out: str | os.PathLike,
+    mask_out: str | os.PathLike | None,
+) -> Path:
+    """Stream the values into ``out`` and, on a second thread, the codes into ``mask_out``."""
+    mask_queue = queue.Queue(maxsize=4) if mask_out is not None else None
+    mask_error = []
+
+    def values():
+        try:
+            for _, v, c in blocks:
+                counts[:] += np.bincount(c.ravel(), minlength=len(CODES))
+                if mask_queue is not None:
+                    mask_queue.put(c)
+                yield mapper.output(v)
+        finally:
+            if mask_queue is not None:
+                mask_queue.put(None)
+
+    def masks():
+        while True:
+            c = mask_queue.get()
+            if c is None:
+                return
+            yield c
+
+    def write_mask():
+        try:
+            write_geotiff(mask_out, masks(), mapper.georef, dtype=np.uint8, bands=1)
+        except Exception as e:  # reported after the main write
+            mask_error.append(e)
+            while mask_queue.get() is not None:
+                pass
+
+    writer = None
+    if mask_queue is not None:
+        writer = threading.Thread(target=write_mask, daemon=True)
+        writer.start()
+    try:
+        path = write_geotiff(
+            out, values(), mapper.georef, nodata=mapper.nodata, dtype=mapper.src.dtype, bands=mapper.src.shape[2]
+        )
+    finally:
+        if writer is not None:
+            writer.join()
+    if mask_error:
+        raise mask_error[0]
+    return path
