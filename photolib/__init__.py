@@ -51,49 +51,38 @@ from .collinearity import (  # isort: skip
 from .dlt import DltParameters, dlt_design_matrix, dlt_from_orientation, dlt_intersection, dlt_projection  # isort: skip
 
 # space intersection and its precision
-from .intersection import collinearity_intersection, parallax_applicable, parallax_initial_values  # isort: skip
+from .parallax import parallax_applicable, parallax_initial_values  # isort: skip
+from .intersection import collinearity_intersection  # isort: skip
 from .precision import error_ellipsoid, minimal_detectable_blunder, normal_case_precision, prior_covariance  # isort: skip
 
 # resection and rectification from ground control points (exercise 5.3)
-from .control import (  # isort: skip
-    compare_orientation,
-    data_snooping,
-    decompose_dlt,
-    dlt_resection,
-    projective_transformation,
-    ransac_resection,
-    relief_displacement_error,
-    similarity_initial_values,
-    space_resection,
-)
+from .homography import projective_transformation, relief_displacement_error  # isort: skip
+from .dlt_resection import decompose_dlt, dlt_resection  # isort: skip
+from .resection import similarity_initial_values, space_resection  # isort: skip
+from .robust import data_snooping, ransac_resection  # isort: skip
+from .comparison import compare_orientation  # isort: skip
 
 # terrain, rasters and files
-from .dem import DEM, read_dem  # isort: skip
-from .raster import (  # isort: skip
-    Georeference,
-    read_geotiff,
-    read_image,
-    read_world_file,
-    world_file_path,
-    write_geotiff,
-    write_image,
-)
+from .grid import Georeference  # isort: skip
+from .dem import DEM  # isort: skip
+from .demfile import read_dem  # isort: skip
+from .rasterfile import read_geotiff, read_image, read_world_file, world_file_path, write_geotiff, write_image  # isort: skip
 from .io import Project, load_project  # isort: skip
 
 # monoplotting, rectification, orthophoto
 from .monoplot import lecture_convergence_factor, monoplot, monoplot_lecture, monoplot_robust  # isort: skip
+from .kernels import RESAMPLING, resample  # isort: skip
+from .gridmap import CODES  # isort: skip
 from .rectify import (  # isort: skip
-    CODES,
-    RESAMPLING,
     image_footprint,
     nominal_gsd,
     rectification_homography,
     rectify_image_space,
     rectify_object_space,
     relief_displacement,
-    resample,
 )
-from .ortho import hidden_from_camera, orthophoto  # isort: skip
+from .visibility import hidden_from_camera  # isort: skip
+from .ortho import orthophoto  # isort: skip
 
 __version__ = "0.1.0"
 

@@ -1,11 +1,20 @@
-"""Batched least-squares building blocks shared by the intersection methods.
+"""Least-squares building blocks shared by the intersection and resection methods.
 
 Many small problems (one per ground point) are solved at once: normal matrices of shape
-(N, u, u), right-hand sides (N, u).
+(N, u, u), right-hand sides (N, u). After the adjustment, every method reports the same
+statistics (:class:`AdjustmentStatistics`: residuals, sigma0, covariance, redundancy numbers,
+Baarda's w-test), computed once by :func:`adjustment_statistics`.
 """
 
-import numpy as np
+from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from ._checks import positive_numbers
 from .errors import InputError
 
 __all__ = [
@@ -17,8 +26,15 @@ __all__ = [
     "solve_normal_equations",
     "solve_symmetric_3x3",
     "invert_symmetric_3x3",
+    "w_critical",
+    "baarda_w_test",
+    "data_snooping_suspect",
+    "Statistics",
+    "adjustment_statistics",
+    "AdjustmentStatistics",
     "SINGULAR_RATIO",
     "DEFAULT_SIGMA0_MM",
+    "MIN_INTERSECTION_ANGLE_DEG",
 ]
 
 #: A-priori standard deviation of an image coordinate of unit weight, mm (5 micrometres).
@@ -27,8 +43,11 @@ DEFAULT_SIGMA0_MM = 0.005
 #: Normal matrices whose Hadamard ratio det(N) / prod(diag N) is below this count as singular.
 SINGULAR_RATIO = 1e-12
 
+#: Rays meeting at less than this angle (degrees) are treated as parallel.
+MIN_INTERSECTION_ANGLE_DEG = 0.1
 
-def normal_equations(A, l, weights=None):
+
+def normal_equations(A: np.ndarray, l: np.ndarray, weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Normal matrix A^T P A and right-hand side A^T P l of many small systems.
 
     Parameters
@@ -50,7 +69,7 @@ def normal_equations(A, l, weights=None):
     return At @ A, (At @ l[..., None])[..., 0]
 
 
-def hadamard_ratio(N):
+def hadamard_ratio(N: np.ndarray) -> np.ndarray:
     """det(N) / prod(diag(N)) of symmetric positive semi-definite matrices, shape (...,).
 
     1 for a diagonal matrix, 0 for a singular one; unlike the determinant it does not
@@ -62,7 +81,7 @@ def hadamard_ratio(N):
     return np.where(np.isfinite(r), r, 0.0)
 
 
-def solve_normal_equations(N, b):
+def solve_normal_equations(N: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Solve N x = b for many systems; singular ones are flagged, not solved.
 
     Parameters
@@ -85,7 +104,17 @@ def solve_normal_equations(N, b):
     return x, singular
 
 
-def solve_symmetric_3x3(n00, n01, n02, n11, n12, n22, b0, b1, b2):
+def solve_symmetric_3x3(
+    n00: np.ndarray,
+    n01: np.ndarray,
+    n02: np.ndarray,
+    n11: np.ndarray,
+    n12: np.ndarray,
+    n22: np.ndarray,
+    b0: np.ndarray,
+    b1: np.ndarray,
+    b2: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Solve many symmetric 3 x 3 systems given element by element (Cramer's rule).
 
     Parameters
@@ -131,7 +160,9 @@ def solve_symmetric_3x3(n00, n01, n02, n11, n12, n22, b0, b1, b2):
     return x, singular
 
 
-def invert_symmetric_3x3(n00, n01, n02, n11, n12, n22):
+def invert_symmetric_3x3(
+    n00: np.ndarray, n01: np.ndarray, n02: np.ndarray, n11: np.ndarray, n12: np.ndarray, n22: np.ndarray
+) -> tuple[np.ndarray, ...]:
     """Inverses of many symmetric 3 x 3 matrices given element by element.
 
     Parameters
@@ -162,7 +193,7 @@ def invert_symmetric_3x3(n00, n01, n02, n11, n12, n22):
     return c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv
 
 
-def w_critical(alpha):
+def w_critical(alpha: float) -> float:
     """Critical value of Baarda's w-test: the two-sided standard-normal quantile at ``alpha``.
 
     Examples
@@ -175,7 +206,9 @@ def w_critical(alpha):
     return float(stats.norm.ppf(1 - alpha / 2))
 
 
-def baarda_w_test(v, qvv, weights, sigma0_prior):
+def baarda_w_test(
+    v: np.ndarray, qvv: np.ndarray, weights: np.ndarray, sigma0_prior: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Baarda's w-statistics and the redundancy numbers of observations.
 
     w_i = v_i / (sigma0_prior sqrt(q_vv,ii)),  r_i = q_vv,ii p_i (the share of a blunder in
@@ -206,7 +239,7 @@ def baarda_w_test(v, qvv, weights, sigma0_prior):
     return w, r
 
 
-def data_snooping_suspect(w, critical):
+def data_snooping_suspect(w: np.ndarray, critical: float) -> np.ndarray:
     """Index of the observation with the largest |w| above ``critical`` in each row, else -1.
 
     Parameters
@@ -225,7 +258,7 @@ def data_snooping_suspect(w, critical):
     return np.where(top > critical, k, -1)
 
 
-def observation_weights(weights, n, *, per="photo"):
+def observation_weights(weights: npt.ArrayLike | None, n: int, *, per: str = "photo") -> np.ndarray:
     """Weights of the 2n image coordinates of n photos (or GCPs), x and y alternating.
 
     Parameters
@@ -254,12 +287,10 @@ def observation_weights(weights, n, *, per="photo"):
         w = w.ravel()
     else:
         raise InputError(f"weights must have shape ({n},) (one per {per}) or ({n}, 2) (x and y), got {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise InputError("image weights must be positive finite numbers")
-    return w
+    return positive_numbers(w, "image weights")
 
 
-def image_observations(xy, n):
+def image_observations(xy: npt.ArrayLike, n: int) -> np.ndarray:
     """Check and shape the image coordinates of N points in n photos.
 
     Parameters
@@ -291,7 +322,7 @@ def image_observations(xy, n):
     return xy
 
 
-def largest_ray_angle(directions, *, lines=False):
+def largest_ray_angle(directions: list, *, lines: bool = False) -> np.ndarray:
     """Largest angle between any two rays of each point.
 
     Parameters
@@ -314,3 +345,138 @@ def largest_ray_angle(directions, *, lines=False):
             c = np.abs(c) if lines else c
             np.maximum(best, np.arccos(np.clip(c, -1.0, 1.0)), out=best)
     return np.degrees(best)
+
+
+class Statistics(NamedTuple):
+    """What :func:`adjustment_statistics` returns for M adjustments (leading axis M)."""
+
+    sigma0: np.ndarray
+    covariance: np.ndarray
+    sigma: np.ndarray
+    redundancy_numbers: np.ndarray
+    w: np.ndarray
+    w_critical: float
+    suspect: np.ndarray
+
+
+def adjustment_statistics(
+    v: np.ndarray,
+    weights: np.ndarray,
+    cofactor: np.ndarray,
+    qvv: np.ndarray,
+    redundancy: int,
+    sigma0_prior: float,
+    alpha: float,
+) -> Statistics:
+    """The a-posteriori statistics of M least-squares adjustments with the same redundancy r.
+
+    sigma0 = sqrt(v^T P v / r) (NaN for r = 0), covariance = sigma0^2 Q (the a-priori sigma0 for
+    r = 0), sigma = sqrt(diag(covariance)), Baarda's w and the redundancy numbers
+    (:func:`baarda_w_test`), and the index of the suspected observation (:func:`data_snooping_suspect`,
+    only for r >= 2: with r = 1 a blunder cannot be localised).
+
+    Parameters
+    ----------
+    v : ndarray, shape (M, m)
+        Residuals, mm.
+    weights : ndarray, shape (m,) or (M, m)
+        Weights p_i of the observations.
+    cofactor : ndarray, shape (M, u, u)
+        Q = (A^T P A)^-1.
+    qvv : ndarray, shape (M, m)
+        Diagonal of the residuals' cofactor matrix, 1/p_i - (A Q A^T)_ii.
+    redundancy : int
+        m - u.
+    sigma0_prior : float
+        A-priori standard deviation of unit weight, mm.
+    alpha : float
+        Significance level of each w-test.
+
+    Returns
+    -------
+    Statistics
+        ``sigma0`` (M,), ``covariance`` (M, u, u), ``sigma`` (M, u), ``redundancy_numbers`` and ``w``
+        (M, m), ``w_critical`` (float), ``suspect`` (M,) the observation index or -1.
+
+    Examples
+    --------
+    The mean of three observations 1.0, 1.2, 0.8 mm (one unknown, A = (1, 1, 1), r = 2):
+
+    >>> v = np.array([[0.0, -0.2, 0.2]])
+    >>> s = adjustment_statistics(v, np.ones(3), np.full((1, 1, 1), 1 / 3), np.full((1, 3), 2 / 3), 2, 0.2, 0.001)
+    >>> print(np.round(s.sigma0, 6), np.round(s.sigma, 6), np.round(s.w, 4), s.suspect)
+    [0.2] [[0.11547]] [[ 0.     -1.2247  1.2247]] [-1]
+    """
+    vpv = np.sum(v * v * weights, axis=-1)
+    if redundancy > 0:
+        s0 = np.sqrt(vpv / redundancy)
+        scale = s0
+    else:
+        s0 = np.full(vpv.shape, np.nan)
+        scale = np.full(vpv.shape, float(sigma0_prior))
+    cov = scale[..., None, None] ** 2 * cofactor
+    w, rnum = baarda_w_test(v, qvv, weights, sigma0_prior)
+    crit = w_critical(alpha)
+    suspect = data_snooping_suspect(w, crit) if redundancy >= 2 else np.full(vpv.shape, -1)
+    return Statistics(
+        sigma0=s0,
+        covariance=cov,
+        sigma=np.sqrt(np.einsum("...ii->...i", cov)),
+        redundancy_numbers=rnum,
+        w=w,
+        w_critical=crit,
+        suspect=suspect,
+    )
+
+
+@dataclass(kw_only=True)
+class AdjustmentStatistics:
+    """Precision and blunder statistics of a least-squares adjustment of image coordinates.
+
+    The common part of :class:`~photolib.resection.SpaceResection` (one adjustment: scalars and
+    (6, 6) matrices) and :class:`~photolib.intersection.CollinearityIntersection` (one adjustment per
+    point: a leading axis of N points); each documents the shapes of its own fields.
+
+    Attributes
+    ----------
+    residuals : ndarray
+        v = computed - observed image coordinates, mm.
+    redundancy : int
+        Observations minus unknowns.
+    sigma0 : float or ndarray
+        A-posteriori standard deviation of unit weight sqrt(v^T P v / r), mm.
+    sigma0_prior : float
+        A-priori standard deviation of unit weight, mm (used by the w-test).
+    cofactor : ndarray, shape (..., u, u)
+        (A^T P A)^-1.
+    covariance : ndarray, shape (..., u, u)
+        sigma0^2 (A^T P A)^-1.
+    sigma : ndarray, shape (..., u)
+        Standard deviations of the unknowns from ``covariance``.
+    redundancy_numbers : ndarray
+        r_i = (Q_vv P)_ii, summing to the redundancy; near 0 means an uncontrolled observation.
+    w : ndarray
+        Baarda's w-test statistic v_i / (sigma0_prior sqrt(q_vv,ii)); NaN where r_i ~ 0.
+    w_critical : float
+        Critical value of |w| (two-sided normal quantile at ``alpha``).
+    suspect : object
+        The observation(s) with the largest |w| above the critical value, or None.
+    """
+
+    residuals: np.ndarray
+    redundancy: int
+    sigma0: Any
+    sigma0_prior: float
+    cofactor: np.ndarray
+    covariance: np.ndarray
+    sigma: np.ndarray
+    redundancy_numbers: np.ndarray
+    w: np.ndarray
+    w_critical: float
+    suspect: Any
+
+    @property
+    def correlation(self) -> np.ndarray:
+        """Correlation matrix of the unknowns from ``cofactor``, shape (..., u, u)."""
+        s = np.sqrt(np.einsum("...ii->...i", self.cofactor))
+        return self.cofactor / (s[..., :, None] * s[..., None, :])

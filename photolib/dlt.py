@@ -16,11 +16,17 @@ Stacked for n photos they form the lecture's system A X = L (2n x 3), solved by
 least squares X = (A^T A)^-1 A^T L with no initial values.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
-from .adjustment import image_observations, largest_ray_angle, solve_symmetric_3x3
+from ._blocks import block_starts
+from ._checks import instance_of
+from .adjustment import MIN_INTERSECTION_ANGLE_DEG, image_observations, largest_ray_angle, solve_symmetric_3x3
 from .errors import InputError, ParallelRaysError, SingularSystemError
 from .orientation import Photo
 
@@ -33,14 +39,10 @@ __all__ = [
     "dlt_intersection",
     "normalization_2d",
     "normalization_3d",
-    "MIN_INTERSECTION_ANGLE_DEG",
 ]
 
 #: Points solved together (cache-friendly temporaries).
 CHUNK = 16384
-
-#: Rays meeting at less than this angle (degrees) are treated as parallel.
-MIN_INTERSECTION_ANGLE_DEG = 0.1
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,7 @@ class DltParameters:
     name: str = "photo"
     matrix: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         L = np.asarray(self.L, dtype=float)
         if L.shape != (11,):
             raise InputError(f"DLT parameters must be 11 numbers L1..L11, got shape {L.shape}")
@@ -73,7 +75,7 @@ class DltParameters:
         object.__setattr__(self, "matrix", P)
 
     @classmethod
-    def from_matrix(cls, P, name="photo"):
+    def from_matrix(cls, P: npt.ArrayLike, name: str = "photo") -> DltParameters:
         """From a 3 x 4 projection matrix (scaled so that P[2, 3] = 1)."""
         P = np.asarray(P, dtype=float)
         if P.shape != (3, 4):
@@ -86,12 +88,12 @@ class DltParameters:
         return cls((P / P[2, 3]).ravel()[:11], name=name)
 
     @property
-    def centre(self):
+    def centre(self) -> np.ndarray:
         """Perspective centre implied by the parameters, m, shape (3,)."""
         H, p4 = self.matrix[:, :3], self.matrix[:, 3]
         return -np.linalg.solve(H, p4)
 
-    def ray_direction(self, xy):
+    def ray_direction(self, xy: npt.ArrayLike) -> np.ndarray:
         """Direction (unit, sign not fixed) of the image rays through ``xy`` (mm), shape (..., 3)."""
         xy = np.asarray(xy, dtype=float)
         h = np.concatenate([xy, np.ones(xy.shape[:-1] + (1,))], axis=-1)
@@ -99,7 +101,7 @@ class DltParameters:
         return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def dlt_from_orientation(photo):
+def dlt_from_orientation(photo: Photo) -> DltParameters:
     """Convert interior and exterior orientation to the 11 DLT parameters.
 
     With D = m31 X0 + m32 Y0 + m33 Z0 (lecture 5 / chapter 4):
@@ -133,8 +135,7 @@ def dlt_from_orientation(photo):
     >>> print(f"L1 = {dlt.L[0]:.4f}, L4 = {dlt.L[3]:.4f}, L9 = {dlt.L[8]:.9f}")
     L1 = 0.0930, L4 = -105.0332, L9 = -0.000032205
     """
-    if not isinstance(photo, Photo):
-        raise InputError(f"expected a photolib Photo, got {type(photo).__name__}")
+    instance_of(photo, Photo)
     M, C, c = photo.M, photo.centre, photo.camera
     D = M[2] @ C
     if abs(D) < 1e-9 * np.linalg.norm(C) or D == 0:
@@ -150,7 +151,7 @@ def dlt_from_orientation(photo):
     return DltParameters(np.concatenate([row1, [L4], row2, [L8], row3]), name=photo.name)
 
 
-def dlt_projection(params, ground):
+def dlt_projection(params: DltParameters, ground: npt.ArrayLike) -> np.ndarray:
     """Image coordinates of ground points by the DLT equations.
 
     Parameters
@@ -175,7 +176,9 @@ def dlt_projection(params, ground):
     return np.stack([x, y], axis=-1)
 
 
-def dlt_design_matrix(params_list, xy):
+def dlt_design_matrix(
+    params_list: Sequence[DltParameters | np.ndarray], xy: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The lecture's linear system A X = L for the DLT intersection.
 
     Parameters
@@ -206,7 +209,7 @@ def dlt_design_matrix(params_list, xy):
     return A, L
 
 
-def normalization_2d(points):
+def normalization_2d(points: npt.ArrayLike) -> np.ndarray:
     """Hartley's similarity normalisation of 2D points (centroid to 0, mean distance sqrt 2).
 
     Parameters
@@ -221,7 +224,7 @@ def normalization_2d(points):
     return _normalization(np.asarray(points, dtype=float), 2)
 
 
-def normalization_3d(points):
+def normalization_3d(points: npt.ArrayLike) -> np.ndarray:
     """Hartley's similarity normalisation of 3D points (centroid to 0, mean distance sqrt 3).
 
     Parameters
@@ -235,7 +238,7 @@ def normalization_3d(points):
     return _normalization(np.asarray(points, dtype=float), 3)
 
 
-def _normalization(p, k):
+def _normalization(p: np.ndarray, k: int) -> np.ndarray:
     if p.ndim != 2 or p.shape[1] != k or p.shape[0] < 1:
         raise InputError(f"normalisation needs points of shape (N, {k}), got {p.shape}")
     c = p.mean(axis=0)
@@ -283,38 +286,38 @@ class DltIntersection:
     ground: np.ndarray
     residuals: np.ndarray
     normalized: bool
-    T_image: list
-    T_ground: np.ndarray
-    names: list
+    T_image: list[np.ndarray] | None
+    T_ground: np.ndarray | None
+    names: list[str]
     intersection_angle: np.ndarray
     matrices: np.ndarray
     observations: np.ndarray
 
     @property
-    def A(self):
+    def A(self) -> np.ndarray:
         """Design matrix of the lecture's system, shape (N, 2n, 3)."""
         return dlt_design_matrix(list(self.matrices), self.observations)[0]
 
     @property
-    def L(self):
+    def L(self) -> np.ndarray:
         """Right-hand side of the lecture's system, shape (N, 2n)."""
         return dlt_design_matrix(list(self.matrices), self.observations)[1]
 
     @property
-    def normal_matrix(self):
+    def normal_matrix(self) -> np.ndarray:
         """A^T A, shape (N, 3, 3)."""
         A = self.A
         return np.swapaxes(A, 1, 2) @ A
 
     @property
-    def condition(self):
+    def condition(self) -> np.ndarray:
         """Condition number of A^T A per point, shape (N,): how well each system is posed."""
         ev = np.linalg.eigvalsh(self.normal_matrix)
         with np.errstate(divide="ignore"):
             return ev[:, -1] / ev[:, 0]
 
 
-def _max_ray_angle(params, xy):
+def _max_ray_angle(params: list[DltParameters], xy: np.ndarray) -> np.ndarray:
     """Largest angle (degrees) between any two image rays of each point, shape (N,)."""
     dirs = []
     for k, p in enumerate(params):
@@ -326,7 +329,114 @@ def _max_ray_angle(params, xy):
     return largest_ray_angle(dirs, lines=True)
 
 
-def dlt_intersection(params_list, xy, *, normalize=False, min_angle_deg=MIN_INTERSECTION_ANGLE_DEG):
+def _dlt_inputs(
+    params_list: Sequence[DltParameters | Photo], xy: npt.ArrayLike
+) -> tuple[list[DltParameters], np.ndarray]:
+    """DLT parameters of >= 2 photos (photos converted) with distinct perspective centres, checked observations."""
+    params = [dlt_from_orientation(p) if isinstance(p, Photo) else p for p in params_list]
+    if len(params) < 2:
+        raise InputError(f"intersection needs at least two photos, got {len(params)}")
+    if not all(isinstance(p, DltParameters) for p in params):
+        raise InputError("params_list must hold DltParameters or Photo objects")
+    xy = image_observations(xy, len(params))
+    centres = np.stack([p.centre for p in params])
+    for i in range(len(params)):
+        for j in range(i + 1, len(params)):
+            if np.linalg.norm(centres[i] - centres[j]) < 1e-6 * (1 + np.abs(centres).max()):
+                raise ParallelRaysError(
+                    f"photos {params[i].name!r} and {params[j].name!r} have the same perspective "
+                    "centre: their rays cannot intersect"
+                )
+    return params, xy
+
+
+def _ray_angles(params: list[DltParameters], xy: np.ndarray, min_angle_deg: float) -> np.ndarray:
+    """The intersection angle of every point, degrees; :class:`ParallelRaysError` below ``min_angle_deg``."""
+    angle = np.empty(xy.shape[0])
+    for start in block_starts(xy.shape[0], CHUNK):
+        angle[start : start + CHUNK] = _max_ray_angle(params, xy[start : start + CHUNK])
+    small = angle < min_angle_deg
+    if np.any(small):
+        i = int(np.flatnonzero(small)[0])
+        raise ParallelRaysError(
+            f"{int(small.sum())} point(s) have (nearly) parallel rays: intersection angle "
+            f"{angle[i]:.3g} deg at point index {i} (minimum {min_angle_deg} deg); "
+            "use photos with a longer base or check the image coordinates"
+        )
+    return angle
+
+
+def _image_normalization(pts: np.ndarray) -> np.ndarray:
+    """Hartley's normalisation of one photo's image points; for a single point, centred and scaled by 1/100."""
+    if pts.shape[0] >= 2 and np.ptp(pts, axis=0).max() > 0:
+        return normalization_2d(pts)
+    T = np.eye(3)  # a single point: centre on it, scale by the focal-plane size of the rays
+    T[:2, 2] = -pts.mean(axis=0)
+    T[:2] /= 100.0
+    T[2, 2] = 1.0
+    return T
+
+
+def _normalized_system(
+    params: list[DltParameters], xy: np.ndarray
+) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:
+    """Image normalisations, the ground normalisation, the normalised matrices (n, 3, 4) and observations.
+
+    The ground frame is centred on the perspective centres and scaled by their spread; the normalised
+    matrices P' = T_img P T_ground^-1 keep their general form (scaled to unit norm): the centre of the
+    normalised ground frame may lie in a principal plane, where L12 = 1 is impossible.
+    """
+    T_img = [_image_normalization(xy[:, k]) for k in range(len(params))]
+    obs = np.empty_like(xy)
+    for k, T in enumerate(T_img):
+        h = np.concatenate([xy[:, k], np.ones((xy.shape[0], 1))], axis=1) @ T.T
+        obs[:, k] = h[:, :2] / h[:, 2:]
+    centres = np.stack([p.centre for p in params])
+    spread = np.linalg.norm(centres - centres.mean(axis=0), axis=1).mean()
+    T_gr = np.eye(4)
+    s = np.sqrt(3) / spread
+    T_gr[:3, :3] *= s
+    T_gr[:3, 3] = -s * centres.mean(axis=0)
+    Tg_inv = np.linalg.inv(T_gr)
+    use = []
+    for k, p in enumerate(params):
+        Pn = T_img[k] @ p.matrix @ Tg_inv
+        use.append(Pn / np.linalg.norm(Pn))
+    return T_img, T_gr, np.stack(use), obs
+
+
+def _solve_points(P: np.ndarray, obs: np.ndarray) -> np.ndarray:
+    """The lecture's least-squares system of every point, chunk by chunk; singular systems raise."""
+    sol = np.empty((obs.shape[0], 3))
+    bad = np.zeros(obs.shape[0], dtype=bool)
+    for start in block_starts(obs.shape[0], CHUNK):
+        stop = start + CHUNK
+        sol[start:stop], bad[start:stop] = _solve_lecture_system(P, obs[start:stop])
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise SingularSystemError(
+            f"the DLT normal matrix of point index {i} is singular; the rays do not define a point"
+        )
+    return sol
+
+
+def _dlt_residuals(params: list[DltParameters], ground: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """DLT-projected minus observed image coordinates, shape (N, n, 2), mm."""
+    residuals = np.empty_like(xy)
+    for start in block_starts(xy.shape[0], CHUNK):
+        g = ground[start : start + CHUNK]
+        for k, p in enumerate(params):
+            residuals[start : start + CHUNK, k] = dlt_projection(p, g) - xy[start : start + CHUNK, k]
+    return residuals
+
+
+def dlt_intersection(
+    params_list: Sequence[DltParameters | Photo],
+    xy: npt.ArrayLike,
+    *,
+    normalize: bool = False,
+    min_angle_deg: float = MIN_INTERSECTION_ANGLE_DEG,
+) -> DltIntersection:
     """Space intersection with the DLT: the lecture's linear least-squares system.
 
     Parameters
@@ -366,99 +476,29 @@ def dlt_intersection(params_list, xy, *, normalize=False, min_angle_deg=MIN_INTE
     >>> print(np.round(r.ground[0], 2))
     [1260. 1410.  210.]
     """
-    params = [dlt_from_orientation(p) if isinstance(p, Photo) else p for p in params_list]
-    if len(params) < 2:
-        raise InputError(f"intersection needs at least two photos, got {len(params)}")
-    if not all(isinstance(p, DltParameters) for p in params):
-        raise InputError("params_list must hold DltParameters or Photo objects")
-    n = len(params)
-    xy = image_observations(xy, n)
-    names = [p.name for p in params]
-
-    centres = np.stack([p.centre for p in params])
-    for i in range(n):
-        for j in range(i + 1, n):
-            if np.linalg.norm(centres[i] - centres[j]) < 1e-6 * (1 + np.abs(centres).max()):
-                raise ParallelRaysError(
-                    f"photos {names[i]!r} and {names[j]!r} have the same perspective "
-                    "centre: their rays cannot intersect"
-                )
-    angle = np.empty(xy.shape[0])
-    for start in range(0, xy.shape[0], CHUNK):
-        angle[start : start + CHUNK] = _max_ray_angle(params, xy[start : start + CHUNK])
-    small = angle < min_angle_deg
-    if np.any(small):
-        i = int(np.flatnonzero(small)[0])
-        raise ParallelRaysError(
-            f"{int(small.sum())} point(s) have (nearly) parallel rays: intersection angle "
-            f"{angle[i]:.3g} deg at point index {i} (minimum {min_angle_deg} deg); "
-            "use photos with a longer base or check the image coordinates"
-        )
-    T_img, T_gr = None, None
-    use, obs = params, xy
+    params, xy = _dlt_inputs(params_list, xy)
+    angle = _ray_angles(params, xy, min_angle_deg)
     if normalize:
-        T_img = []
-        obs = np.empty_like(xy)
-        for k in range(n):
-            pts = xy[:, k]
-            if pts.shape[0] >= 2 and np.ptp(pts, axis=0).max() > 0:
-                T = normalization_2d(pts)
-            else:  # a single point: centre on it, scale by the focal-plane size of the rays
-                T = np.eye(3)
-                T[:2, 2] = -pts.mean(axis=0)
-                T[:2] /= 100.0
-                T[2, 2] = 1.0
-            T_img.append(T)
-            h = np.concatenate([pts, np.ones((pts.shape[0], 1))], axis=1) @ T.T
-            obs[:, k] = h[:, :2] / h[:, 2:]
-        spread = np.linalg.norm(centres - centres.mean(axis=0), axis=1).mean()
-        T_gr = np.eye(4)
-        s = np.sqrt(3) / spread
-        T_gr[:3, :3] *= s
-        T_gr[:3, 3] = -s * centres.mean(axis=0)
-        Tg_inv = np.linalg.inv(T_gr)
-        # the normalised matrices keep their general form (scaled to unit norm): the centre of the
-        # normalised ground frame may lie in a principal plane, where L12 = 1 is impossible
-        use = []
-        for k, p in enumerate(params):
-            Pn = T_img[k] @ p.matrix @ Tg_inv
-            use.append(Pn / np.linalg.norm(Pn))
-
-    Puse = np.stack([p.matrix if isinstance(p, DltParameters) else p for p in use])
-    sol = np.empty((xy.shape[0], 3))
-    bad = np.zeros(xy.shape[0], dtype=bool)
-    for start in range(0, xy.shape[0], CHUNK):
-        stop = start + CHUNK
-        sol[start:stop], bad[start:stop] = _solve_lecture_system(Puse, obs[start:stop])
-    if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
-        raise SingularSystemError(
-            f"the DLT normal matrix of point index {i} is singular; the rays do not define a point"
-        )
-    if normalize:
-        h = np.concatenate([sol, np.ones((sol.shape[0], 1))], axis=1) @ np.linalg.inv(T_gr).T
+        T_img, T_gr, P, obs = _normalized_system(params, xy)
+        h = np.concatenate([_solve_points(P, obs), np.ones((xy.shape[0], 1))], axis=1) @ np.linalg.inv(T_gr).T
         ground = h[:, :3] / h[:, 3:]
     else:
-        ground = sol
-    residuals = np.empty_like(xy)
-    for start in range(0, xy.shape[0], CHUNK):
-        g = ground[start : start + CHUNK]
-        for k, p in enumerate(params):
-            residuals[start : start + CHUNK, k] = dlt_projection(p, g) - xy[start : start + CHUNK, k]
+        T_img, T_gr, P, obs = None, None, np.stack([p.matrix for p in params]), xy
+        ground = _solve_points(P, obs)
     return DltIntersection(
         ground=ground,
-        residuals=residuals,
+        residuals=_dlt_residuals(params, ground, xy),
         normalized=normalize,
         T_image=T_img,
         T_ground=T_gr,
-        names=names,
+        names=[p.name for p in params],
         intersection_angle=angle,
-        matrices=Puse,
+        matrices=P,
         observations=obs,
     )
 
 
-def _solve_lecture_system(P, xy):
+def _solve_lecture_system(P: np.ndarray, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares solution of the lecture's system for a chunk of points.
 
     The normal equations (A^T A) X = A^T L are accumulated element by element from the

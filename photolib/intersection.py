@@ -8,48 +8,56 @@ linearises them by a Taylor series around an approximate point X_0 and iterates
 
 until the largest coordinate change is below a threshold (0.00001 in the lecture).
 Initial values come from the parallax equation (two near-vertical photos of a strip
-along the image x axis) and inverse collinearity; for any other geometry a linear
-solution -- the point closest to all image rays -- is used, and the result says
-which.  After convergence the result carries the adjustment's precision: residuals,
-the a-posteriori sigma0, the covariance of the point, redundancy numbers and Baarda's
-data snooping (w-test) that names a suspected blunder.
+along the image x axis) and inverse collinearity (:mod:`photolib.parallax`); for any
+other geometry a linear solution -- the point closest to all image rays
+(:func:`photolib.rays.ray_intersection`) -- is used, and the result says which.  After
+convergence the result carries the adjustment's precision: residuals, the a-posteriori
+sigma0, the covariance of the point, redundancy numbers and Baarda's data snooping
+(w-test) that names a suspected blunder.
+
+:func:`collinearity_intersection` runs in stages: the checks of the input, the initial
+values, the iteration (with the lecture's per-iteration table in ``history``), and the
+statistics; large batches run block by block (:data:`BLOCK` points) on a few threads.
 """
 
-import os
-from concurrent.futures import ThreadPoolExecutor
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
+from ._blocks import block_map, block_starts
+from ._checks import errors_mode, positive_int, positive_number, probability
 from .adjustment import (
     DEFAULT_SIGMA0_MM,
-    baarda_w_test,
-    data_snooping_suspect,
+    MIN_INTERSECTION_ANGLE_DEG,
+    AdjustmentStatistics,
+    adjustment_statistics,
     image_observations,
     invert_symmetric_3x3,
-    largest_ray_angle,
     observation_weights,
     solve_symmetric_3x3,
     w_critical,
 )
 from .collinearity import depth, ground_jacobian_elements, image_ray, inverse_collinearity
-from .dlt import MIN_INTERSECTION_ANGLE_DEG
 from .errors import (
     BehindCameraError,
     ConvergenceError,
     InputError,
     ParallelRaysError,
+    PhotolibError,
     SingularSystemError,
     ZeroParallaxError,
 )
 from .orientation import Photo
+from .parallax import MIN_PARALLAX_MM, ParallaxInitialValues, parallax_applicable, parallax_height
+from .rays import intersection_angle, intersection_photos, ray_intersection
 
 __all__ = [
-    "ParallaxInitialValues",
-    "parallax_initial_values",
-    "parallax_applicable",
-    "ray_intersection",
-    "intersection_angle",
+    "BLOCK",
     "IterationStep",
     "CollinearityIntersection",
     "collinearity_intersection",
@@ -59,217 +67,11 @@ __all__ = [
 #: Points processed together in large batches (bounded memory, cache-friendly temporaries).
 BLOCK = 32768
 
-#: Threads for independent blocks of points (NumPy releases the GIL in its loops).
-THREADS = min(4, os.cpu_count() or 1)
+#: The initial-value methods :func:`collinearity_intersection` accepts by name.
+INITIAL_METHODS = ("auto", "parallax", "linear")
 
 
-# ----------------------------------------------------------------------------- helpers
-
-
-def _check_photos(photos):
-    photos = list(photos)
-    if len(photos) < 2:
-        raise InputError(f"space intersection needs at least two photos, got {len(photos)}")
-    for p in photos:
-        if not isinstance(p, Photo):
-            raise InputError(f"expected photolib Photo objects, got {type(p).__name__}")
-    C = np.stack([p.centre for p in photos])
-    for i in range(len(photos)):
-        for j in range(i + 1, len(photos)):
-            if np.linalg.norm(C[i] - C[j]) < 1e-6:
-                raise ParallelRaysError(
-                    f"photos {photos[i].name!r} and {photos[j].name!r} have the same perspective centre: "
-                    "their rays meet only there; check X0, Y0, Z0"
-                )
-    return photos
-
-
-def intersection_angle(photos, xy):
-    """Largest angle between two image rays of each point.
-
-    Parameters
-    ----------
-    photos : sequence of Photo, length n
-    xy : array_like, shape (N, n, 2)
-        Image coordinates, mm.
-
-    Returns
-    -------
-    angle : ndarray, shape (N,)
-        Degrees, in [0, 180].
-    """
-    photos = list(photos)
-    xy = image_observations(xy, len(photos))
-    dirs = []
-    for k, p in enumerate(photos):
-        c, R = p.camera, p.R
-        u, v = xy[:, k, 0] - c.x0, xy[:, k, 1] - c.y0
-        d = [R[i, 0] * u + R[i, 1] * v - R[i, 2] * c.f for i in range(3)]
-        norm = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        dirs.append([di / norm for di in d])
-    return largest_ray_angle(dirs)
-
-
-# ----------------------------------------------------------------------------- initial values
-
-
-@dataclass
-class ParallaxInitialValues:
-    """Initial values from the parallax equation and inverse collinearity.
-
-    Attributes
-    ----------
-    Px : ndarray, shape (N,)
-        x-parallax x' - x'', mm.
-    B : float
-        Air base sqrt((X01 - X02)^2 + (Y01 - Y02)^2), m.
-    Z : ndarray, shape (N,)
-        Z_A0 = (Z01 + Z02)/2 - B f / Px, m.
-    ground : ndarray, shape (N, 3)
-        (X_A0, Y_A0, Z_A0) with X, Y from inverse collinearity on the first photo, m.
-    """
-
-    Px: np.ndarray
-    B: float
-    Z: np.ndarray
-    ground: np.ndarray
-
-
-def parallax_applicable(photo1, photo2, *, max_tilt_deg=10.0, max_base_angle_deg=15.0):
-    """Whether the parallax equation gives sensible initial values for this pair.
-
-    The equation assumes near-vertical photos whose image x axes run along the air base,
-    with the second photo in the +x direction of the first.
-
-    Parameters
-    ----------
-    photo1, photo2 : Photo
-    max_tilt_deg : float
-        Largest tilt (angle of the optical axis from the vertical) accepted.
-    max_base_angle_deg : float
-        Largest angle between the base (seen in either image) and that image's +x axis.
-
-    Returns
-    -------
-    bool
-    """
-    base = photo2.centre - photo1.centre
-    for p, b in ((photo1, base), (photo2, base)):
-        tilt = np.degrees(np.arccos(np.clip(abs(p.M[2, 2]), 0, 1)))
-        bi = p.M @ b
-        if tilt > max_tilt_deg or np.hypot(bi[0], bi[1]) == 0:
-            return False
-        if abs(np.degrees(np.arctan2(bi[1], bi[0]))) > max_base_angle_deg:
-            return False
-    return True
-
-
-def parallax_initial_values(photo1, photo2, xy1, xy2, *, min_parallax_mm=1e-3):
-    """The lecture's initial values: Z from the parallax equation, X and Y by inverse collinearity.
-
-    Z_A0 = (Z01 + Z02)/2 - B f / Px,  B = sqrt((X01 - X02)^2 + (Y01 - Y02)^2),  Px = x' - x''.
-
-    Parameters
-    ----------
-    photo1, photo2 : Photo
-        Left and right photo of the pair (photo 2 in the +x direction of photo 1).
-    xy1, xy2 : array_like, shape (N, 2) or (2,)
-        Image coordinates in photo 1 and photo 2, mm.
-    min_parallax_mm : float
-        Parallaxes smaller in magnitude than this raise :class:`ZeroParallaxError`.
-
-    Returns
-    -------
-    ParallaxInitialValues
-
-    Raises
-    ------
-    ZeroParallaxError
-        If |Px| < ``min_parallax_mm`` for some point.
-    BehindCameraError
-        If the parallax gives a height above the camera (photos in the wrong order).
-
-    Examples
-    --------
-    >>> from photolib.orientation import Camera
-    >>> cam = Camera(0.008, -0.012, 152.14)
-    >>> p1 = Photo(cam, 2, 3, 6.1, 1114, 862, 1600, unit="deg")
-    >>> p2 = Photo(cam, 3.5, 2, 4.7, 1966, 904, 1590, unit="deg")
-    >>> iv = parallax_initial_values(p1, p2, [29.5181, 51.43756], [-65.8298, 50.25667])
-    >>> print(f"Px = {iv.Px[0]:.4f} mm, B = {iv.B:.4f} m, Z = {iv.Z[0]:.3f} m")
-    Px = 95.3479 mm, B = 853.0346 m, Z = 233.872 m
-    """
-    xy1 = np.atleast_2d(np.asarray(xy1, dtype=float))
-    xy2 = np.atleast_2d(np.asarray(xy2, dtype=float))
-    if xy1.shape != xy2.shape or xy1.shape[-1] != 2:
-        raise InputError(f"xy1 and xy2 must both have shape (N, 2), got {xy1.shape} and {xy2.shape}")
-    Px = xy1[:, 0] - xy2[:, 0]
-    small = np.abs(Px) < min_parallax_mm
-    if np.any(small):
-        i = int(np.flatnonzero(small)[0])
-        raise ZeroParallaxError(
-            f"{int(small.sum())} point(s) have (nearly) zero x-parallax (Px = {Px[i]:.3g} mm at index {i}); "
-            "the parallax equation needs |Px| > 0 -- use a linear initial value instead (initial='linear')"
-        )
-    B = float(np.hypot(photo1.X0 - photo2.X0, photo1.Y0 - photo2.Y0))
-    Z = (photo1.Z0 + photo2.Z0) / 2 - B * photo1.camera.f / Px
-    ground = inverse_collinearity(photo1, xy1, Z)
-    return ParallaxInitialValues(Px=Px, B=B, Z=Z, ground=ground)
-
-
-def ray_intersection(photos, xy):
-    """Linear intersection: the point closest (least squares) to all image rays.
-
-    Minimises the sum of squared perpendicular distances to the rays
-    C_k + t d_k, i.e. solves  sum_k (I - d_k d_k^T) X = sum_k (I - d_k d_k^T) C_k.
-    For two rays this is the midpoint of their common perpendicular.  Valid for any
-    number of photos and any orientation, so it is the initial value wherever the
-    parallax equation does not apply.
-
-    Parameters
-    ----------
-    photos : sequence of Photo, length n >= 2
-    xy : array_like, shape (N, n, 2) or (n, 2)
-        Image coordinates, mm.
-
-    Returns
-    -------
-    ground : ndarray, shape (N, 3)
-        m.
-
-    Raises
-    ------
-    ParallelRaysError
-        If the rays of a point are parallel (the system is singular).
-    """
-    photos = _check_photos(photos)
-    xy = image_observations(xy, len(photos))
-    zero = np.zeros(xy.shape[0])
-    s00, s01, s02, s11, s12, s22, b0, b1, b2 = (zero.copy() for _ in range(9))
-    for k, p in enumerate(photos):
-        d = image_ray(p, xy[:, k])
-        dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
-        cx, cy, cz = p.centre
-        # (I - d d^T) and its product with the centre
-        p00, p01, p02 = 1 - dx * dx, -dx * dy, -dx * dz
-        p11, p12, p22 = 1 - dy * dy, -dy * dz, 1 - dz * dz
-        s00 += p00
-        s01 += p01
-        s02 += p02
-        s11 += p11
-        s12 += p12
-        s22 += p22
-        b0 += p00 * cx + p01 * cy + p02 * cz
-        b1 += p01 * cx + p11 * cy + p12 * cz
-        b2 += p02 * cx + p12 * cy + p22 * cz
-    X, bad = solve_symmetric_3x3(s00, s01, s02, s11, s12, s22, b0, b1, b2)
-    if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
-        raise ParallelRaysError(f"{int(bad.sum())} point(s) have parallel rays (index {i}); they do not intersect")
-    return X
-
-
-# ----------------------------------------------------------------------------- the adjustment
+# ----------------------------------------------------------------------------- results
 
 
 @dataclass
@@ -304,7 +106,7 @@ class IterationStep:
 
 
 @dataclass
-class CollinearityIntersection:
+class CollinearityIntersection(AdjustmentStatistics):
     """Result of :func:`collinearity_intersection` for N points seen in n photos.
 
     Coordinates are NaN only for points whose ``status`` is not ``"ok"`` (possible with
@@ -361,88 +163,341 @@ class CollinearityIntersection:
     ground: np.ndarray
     initial: np.ndarray
     initial_method: str
-    parallax: ParallaxInitialValues
+    parallax: ParallaxInitialValues | None
     iterations: np.ndarray
-    history: list
-    residuals: np.ndarray
-    redundancy: int
-    sigma0: np.ndarray
-    sigma0_prior: float
-    cofactor: np.ndarray
-    covariance: np.ndarray
-    sigma: np.ndarray
-    redundancy_numbers: np.ndarray
-    w: np.ndarray
-    w_critical: float
-    suspect: list
+    history: list[IterationStep]
+    # residuals ... suspect: from AdjustmentStatistics (documented above)
     intersection_angle: np.ndarray
-    photo_names: list
-    observation_labels: list
+    photo_names: list[str]
+    observation_labels: list[tuple[str, str]]
     status: np.ndarray
-    errors: dict = field(default_factory=dict)
+    errors: dict[int, PhotolibError] = field(default_factory=dict)
 
     @property
-    def ok(self):
+    def ok(self) -> np.ndarray:
         """Boolean mask of the points that were intersected, shape (N,)."""
         return self.status == "ok"
 
 
-def _linearise(photos, X):
-    """Per photo: F, G and the six ground partials at the estimates X (M, 3), as 8 arrays each."""
-    Xc, Yc, Zc = (np.ascontiguousarray(X[:, i]) for i in range(3))
-    return [ground_jacobian_elements(p, Xc, Yc, Zc) for p in photos]
+class _Failures:
+    """The status of every point ("ok" or the name of its error class) and the errors of those that failed."""
+
+    def __init__(self, n: int) -> None:
+        self.status = np.full(n, "ok", dtype=object)
+        self.errors: dict[int, PhotolibError] = {}
+
+    def ok(self) -> np.ndarray:
+        return self.status == "ok"
+
+    def active(self) -> np.ndarray:
+        """Indices of the points still "ok"."""
+        return np.flatnonzero(self.status == "ok")
+
+    def fail(self, idx: npt.ArrayLike, exc_type: type[PhotolibError], message: str) -> None:
+        """Mark the points ``idx`` (those still "ok") as failed with ``exc_type(message)``."""
+        for i in np.atleast_1d(idx):
+            i = int(i)
+            if self.status[i] == "ok":
+                self.status[i] = exc_type.__name__
+                self.errors[i] = exc_type(f"point index {i}: {message}")
 
 
-def _normal_elements(parts, l, pw):
-    """Upper triangle of A^T P A and A^T P l, accumulated element by element.
+# ----------------------------------------------------------------------------- stage 1: input and geometry
 
-    ``l`` is a list of 2n contiguous misclosure arrays (x, y per photo), or None when only
-    the normal matrix is needed.
+
+def _check_options(errors: str, tol: float, max_iter: int, sigma0_prior: float, alpha: float) -> None:
+    errors_mode(errors)
+    positive_number(tol, "tol", unit="m")
+    positive_int(max_iter, "max_iter")
+    positive_number(sigma0_prior, "sigma0_prior", unit="mm")
+    probability(alpha, "alpha")
+
+
+def _flag_small_angles(photos: list[Photo], xy: np.ndarray, min_angle_deg: float, failures: _Failures) -> np.ndarray:
+    """The intersection angle of every point (degrees); points below ``min_angle_deg`` fail."""
+    angle = intersection_angle(photos, xy)
+    small = angle < min_angle_deg
+    if np.any(small):
+        failures.fail(
+            np.flatnonzero(small),
+            ParallelRaysError,
+            f"the rays are (nearly) parallel (intersection angle below {min_angle_deg} deg); "
+            "use photos with a longer base or check the image coordinates",
+        )
+    return angle
+
+
+def _flag_behind(photos: list[Photo], X: np.ndarray, failures: _Failures, message: str) -> None:
+    """Points (still "ok") at X that lie behind a camera fail with ``message``."""
+    act = failures.active()
+    if act.size:
+        q = np.stack([depth(p, X[act]) for p in photos], axis=1)
+        failures.fail(act[np.any(q >= 0, axis=1)], BehindCameraError, message)
+
+
+# ----------------------------------------------------------------------------- stage 2: initial values
+
+
+def _initial_method(initial: str | npt.ArrayLike, photos: list[Photo]) -> str:
+    """ "parallax", "linear" or "given" (an array of initial values)."""
+    if not isinstance(initial, str):
+        return "given"
+    if initial not in INITIAL_METHODS:
+        raise InputError(f"initial must be 'auto', 'parallax', 'linear' or an (N, 3) array, got {initial!r}")
+    n = len(photos)
+    method = initial
+    if initial == "auto":
+        method = "parallax" if n == 2 and parallax_applicable(photos[0], photos[1]) else "linear"
+    if method == "parallax" and n != 2:
+        raise InputError(f"the parallax equation needs exactly two photos, got {n}")
+    return method
+
+
+def _parallax_start(
+    photos: list[Photo], xy: np.ndarray, X: np.ndarray, failures: _Failures, check_behind: bool
+) -> ParallaxInitialValues:
+    """The parallax equation for the points still "ok" (into ``X``); zero parallaxes, heights above the camera fail."""
+    Px = xy[:, 0, 0] - xy[:, 1, 0]
+    failures.fail(
+        np.flatnonzero((np.abs(Px) < MIN_PARALLAX_MM) & failures.ok()),
+        ZeroParallaxError,
+        "the x-parallax is (nearly) zero, so the parallax equation gives no height",
+    )
+    act = failures.active()
+    Zp = np.full(xy.shape[0], np.nan)
+    B, Zp[act] = parallax_height(photos[0], photos[1], Px[act])
+    if check_behind:
+        failures.fail(
+            act[Zp[act] >= photos[0].Z0],
+            BehindCameraError,
+            "the parallax equation puts the point above the camera (are the photos in left-right order?)",
+        )
+    act = failures.active()
+    if act.size and check_behind:
+        X[act] = inverse_collinearity(photos[0], xy[act, 0], Zp[act])
+    elif act.size:  # the line through the image ray, also behind the camera
+        d = image_ray(photos[0], xy[act, 0])
+        X[act] = photos[0].centre + d * ((Zp[act] - photos[0].Z0) / d[:, 2])[:, None]
+    return ParallaxInitialValues(Px=Px, B=B, Z=Zp, ground=X.copy())
+
+
+def _linear_start(photos: list[Photo], xy: np.ndarray, X: np.ndarray, failures: _Failures) -> None:
+    """:func:`~photolib.rays.ray_intersection` for the points still "ok" (into ``X``); parallel rays fail."""
+    act = failures.active()
+    try:
+        X[act] = ray_intersection(photos, xy[act])
+    except ParallelRaysError:  # find which ones, point by point
+        for i in act:
+            try:
+                X[i] = ray_intersection(photos, xy[i : i + 1])[0]
+            except ParallelRaysError as e:
+                failures.fail(i, ParallelRaysError, str(e))
+
+
+def _initial_values(
+    photos: list[Photo],
+    xy: np.ndarray,
+    initial: str | npt.ArrayLike,
+    method: str,
+    failures: _Failures,
+    check_behind: bool,
+) -> tuple[np.ndarray, ParallaxInitialValues | None]:
+    """Initial points (N, 3) (NaN where failed) and the parallax-equation values when used."""
+    N = xy.shape[0]
+    X = np.full((N, 3), np.nan)
+    parallax = None
+    if method == "given":
+        X = np.array(initial, dtype=float).reshape(-1, 3) * np.ones((N, 1))
+        if not np.all(np.isfinite(X)):
+            raise InputError("initial values contain NaN or infinite values")
+    elif failures.active().size and method == "parallax":
+        parallax = _parallax_start(photos, xy, X, failures, check_behind)
+    elif failures.active().size:
+        _linear_start(photos, xy, X, failures)
+    if check_behind:
+        _flag_behind(
+            photos, X, failures, "the initial point lies behind a camera: the rays do not meet in front of the photos"
+        )
+    return X, parallax
+
+
+# ----------------------------------------------------------------------------- stage 3: the lecture's iteration
+
+
+def _iteration_step(
+    N: int,
+    idx: np.ndarray,
+    parts: list[tuple[np.ndarray, ...]],
+    misc_cols: list[np.ndarray],
+    Xa: np.ndarray,
+    Xn: np.ndarray,
+    dX: np.ndarray,
+) -> IterationStep:
+    """The lecture's table of one iteration, for all N points (NaN for those not iterated)."""
+    m = len(misc_cols)
+    misc = np.stack(misc_cols, axis=1)
+    F = np.stack([v for p in parts for v in p[:2]], axis=1)
+    A = _design_matrix(parts)
+    L = misc + np.einsum("mki,mi->mk", A, Xa)
+    return IterationStep(
+        A=_scatter(N, idx, A, (m, 3)),
+        F=_scatter(N, idx, F, (m,)),
+        L=_scatter(N, idx, L, (m,)),
+        misclosure=_scatter(N, idx, misc, (m,)),
+        previous=_scatter(N, idx, Xa, (3,)),
+        estimate=_scatter(N, idx, Xn, (3,)),
+        change=_scatter(N, idx, dX, (3,)),
+    )
+
+
+def _iterate(
+    photos: list[Photo],
+    obs: np.ndarray,
+    X: np.ndarray,
+    pw: np.ndarray,
+    tol: float,
+    max_iter: int,
+    keep: bool,
+    failures: _Failures,
+) -> tuple[np.ndarray, np.ndarray, list[IterationStep]]:
+    """Gauss-Newton in the lecture's form, element by element over the points still "ok".
+
+    Returns the estimates (N, 3), the iterations per point and the history (if ``keep``).
     """
-    n6 = [0.0] * 6
-    b3 = [0.0] * 3
+    N = obs.shape[0]
+    obs_cols = [np.ascontiguousarray(obs[:, i]) for i in range(obs.shape[1])]
+    iterations = np.zeros(N, dtype=int)
+    steps = []
+    active = failures.ok()
+    for it in range(1, int(max_iter) + 1):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        every = idx.size == N
+        Xa = X if every else X[idx]
+        parts = _linearise(photos, Xa)
+        cols = obs_cols if every else [c[idx] for c in obs_cols]
+        misc_cols = [o - v for o, v in zip(cols, (v for p in parts for v in p[:2]))]
+        N6, b3 = _normal_elements(parts, misc_cols, pw)
+        dX, sing = solve_symmetric_3x3(*N6, *b3)
+        if np.any(sing):
+            failures.fail(
+                idx[sing], SingularSystemError, "the normal matrix A^T P A is singular; the rays do not fix the point"
+            )
+            active[idx[sing]] = False
+        Xn = Xa + dX
+        if keep:
+            steps.append(_iteration_step(N, idx, parts, misc_cols, Xa, Xn, dX))
+        if every and not sing.any():
+            X = Xn
+        else:
+            X[idx[~sing]] = Xn[~sing]
+        iterations[idx] = it
+        active[idx[(np.abs(dX[:, 0]) < tol) & (np.abs(dX[:, 1]) < tol) & (np.abs(dX[:, 2]) < tol)]] = False
+        diverged = ~sing & ~np.isfinite(Xn[:, 0] + Xn[:, 1] + Xn[:, 2])
+        failures.fail(idx[diverged], ConvergenceError, "the iteration diverged")
+        active[idx[diverged]] = False
+    failures.fail(
+        np.flatnonzero(active),
+        ConvergenceError,
+        f"no convergence within {max_iter} iterations (last change "
+        f"above tol = {tol} m); check the observations and the orientation",
+    )
+    return X, iterations, steps
+
+
+# ----------------------------------------------------------------------------- stage 4: statistics
+
+
+def _diag_aqat(parts: list[tuple[np.ndarray, ...]], q: tuple[np.ndarray, ...], shape: tuple[int, int]) -> np.ndarray:
+    """diag(A Q A^T), one value per observation, from the partials and the upper triangle of Q."""
+    q00, q01, q02, q11, q12, q22 = q
+    aqa = np.empty(shape)
     for k, p in enumerate(parts):
         for j, (a0, a1, a2) in enumerate((p[2:5], p[5:8])):
-            w = pw[2 * k + j]
-            wa0, wa1, wa2 = (a0, a1, a2) if w == 1.0 else (w * a0, w * a1, w * a2)
-            n6[0] = n6[0] + wa0 * a0
-            n6[1] = n6[1] + wa0 * a1
-            n6[2] = n6[2] + wa0 * a2
-            n6[3] = n6[3] + wa1 * a1
-            n6[4] = n6[4] + wa1 * a2
-            n6[5] = n6[5] + wa2 * a2
-            if l is not None:
-                li = l[2 * k + j]
-                b3[0] = b3[0] + wa0 * li
-                b3[1] = b3[1] + wa1 * li
-                b3[2] = b3[2] + wa2 * li
-    return n6, b3
+            aqa[:, 2 * k + j] = (
+                a0 * (q00 * a0 + 2 * (q01 * a1 + q02 * a2)) + a1 * (q11 * a1 + 2 * q12 * a2) + a2 * q22 * a2
+            )
+    return aqa
 
 
-def _design_matrix(parts):
-    """The design matrix A (M, 2n, 3) from the partials (for the iteration history)."""
-    rows = []
-    for p in parts:
-        rows.append(np.stack(p[2:5], axis=-1))
-        rows.append(np.stack(p[5:8], axis=-1))
-    return np.stack(rows, axis=1)
+def _statistics(
+    photos: list[Photo],
+    obs: np.ndarray,
+    X: np.ndarray,
+    pw: np.ndarray,
+    act: np.ndarray,
+    sigma0_prior: float,
+    alpha: float,
+    labels: list[tuple[str, str]],
+) -> dict:
+    """The :class:`~photolib.adjustment.AdjustmentStatistics` fields at the solution (NaN for failed points)."""
+    N, m = obs.shape
+    r = m - 3
+    res, rn, wstat = (np.full((N, m), np.nan) for _ in range(3))
+    s0 = np.full(N, np.nan)
+    Q, cov = np.full((N, 3, 3), np.nan), np.full((N, 3, 3), np.nan)
+    sig = np.full((N, 3), np.nan)
+    suspect = [None] * N
+    crit = w_critical(alpha)
+    if act.size:
+        parts = _linearise(photos, X[act])
+        v = np.stack([c for p in parts for c in p[:2]], axis=1) - obs[act]
+        q = invert_symmetric_3x3(*_normal_elements(parts, None, pw)[0])
+        Qa = np.stack([np.stack(q[0:3], -1), np.stack([q[1], q[3], q[4]], -1), np.stack([q[2], q[4], q[5]], -1)], -2)
+        st = adjustment_statistics(v, pw, Qa, 1.0 / pw - _diag_aqat(parts, q, v.shape), r, sigma0_prior, alpha)
+        res[act], s0[act], Q[act], cov[act], sig[act] = v, st.sigma0, Qa, st.covariance, st.sigma
+        rn[act], wstat[act] = st.redundancy_numbers, st.w
+        for i, k in zip(act, st.suspect):
+            if k >= 0:
+                suspect[i] = labels[k]
+    return dict(
+        residuals=res.reshape(N, m // 2, 2),
+        redundancy=r,
+        sigma0=s0,
+        sigma0_prior=float(sigma0_prior),
+        cofactor=Q,
+        covariance=cov,
+        sigma=sig,
+        redundancy_numbers=rn,
+        w=wstat,
+        w_critical=crit,
+        suspect=suspect,
+    )
+
+
+# ----------------------------------------------------------------------------- the intersection
+
+
+def _in_blocks(
+    photos: list[Photo], xy: np.ndarray, initial: str | npt.ArrayLike, **options: Any
+) -> CollinearityIntersection:
+    """:func:`_intersect` block by block (:data:`BLOCK` points, on a few threads), the results joined."""
+    N = xy.shape[0]
+    init = None if isinstance(initial, str) else np.array(initial, dtype=float).reshape(-1, 3) * np.ones((N, 1))
+
+    def block(start: int) -> CollinearityIntersection:
+        first = initial if init is None else init[start : start + BLOCK]
+        return _intersect(photos, xy[start : start + BLOCK], first, keep=False, **options)
+
+    return _concatenate(block_map(block, block_starts(N, BLOCK)))
 
 
 def collinearity_intersection(
-    photos,
-    xy,
+    photos: Sequence[Photo],
+    xy: npt.ArrayLike,
     *,
-    initial="auto",
-    weights=None,
-    sigma0_prior=DEFAULT_SIGMA0_MM,
-    tol=1e-5,
-    max_iter=20,
-    alpha=0.001,
-    history=None,
-    errors="raise",
-    min_angle_deg=MIN_INTERSECTION_ANGLE_DEG,
-    check_behind=True,
-):
+    initial: str | npt.ArrayLike = "auto",
+    weights: npt.ArrayLike | None = None,
+    sigma0_prior: float = DEFAULT_SIGMA0_MM,
+    tol: float = 1e-5,
+    max_iter: int = 20,
+    alpha: float = 0.001,
+    history: bool | None = None,
+    errors: str = "raise",
+    min_angle_deg: float = MIN_INTERSECTION_ANGLE_DEG,
+    check_behind: bool = True,
+) -> CollinearityIntersection:
     """Space intersection by the linearised collinearity equations, iterated to convergence.
 
     Parameters
@@ -453,8 +508,8 @@ def collinearity_intersection(
         Observed image coordinates of N points in the n photos, mm.
     initial : {"auto", "parallax", "linear"} or array_like (N, 3)
         Initial values. "auto" uses the lecture's parallax equation when
-        :func:`parallax_applicable` says so for two photos, otherwise the linear
-        :func:`ray_intersection`. An array gives them directly (m).
+        :func:`~photolib.parallax.parallax_applicable` says so for two photos, otherwise the linear
+        :func:`~photolib.rays.ray_intersection`. An array gives them directly (m).
     weights : array_like, shape (n,) or (n, 2), optional
         Relative weights of the image coordinates per photo (and per axis), default 1.
     sigma0_prior : float
@@ -497,271 +552,127 @@ def collinearity_intersection(
     >>> print(np.round(r.ground[0], 3), r.initial_method, int(r.iterations[0]))
     [1260. 1410.  210.] parallax 4
     """
-    photos = _check_photos(photos)
+    photos = intersection_photos(photos)
     n = len(photos)
     xy = image_observations(xy, n)
     N = xy.shape[0]
     keep = (N <= 1000) if history is None else bool(history)
-    if N > BLOCK and not keep:
-        # large batches: block by block, so that the temporaries stay small and in cache
-        kwargs = dict(
-            initial=initial,
-            weights=weights,
-            sigma0_prior=sigma0_prior,
-            tol=tol,
-            max_iter=max_iter,
-            alpha=alpha,
-            history=False,
-            errors="flag",
-            min_angle_deg=min_angle_deg,
-            check_behind=check_behind,
-        )
-        init = None if isinstance(initial, str) else np.array(initial, dtype=float).reshape(-1, 3) * np.ones((N, 1))
+    _check_options(errors, tol, max_iter, sigma0_prior, alpha)
+    options = dict(
+        weights=weights,
+        sigma0_prior=sigma0_prior,
+        tol=tol,
+        max_iter=max_iter,
+        alpha=alpha,
+        min_angle_deg=min_angle_deg,
+        check_behind=check_behind,
+    )
+    if N > BLOCK and not keep:  # large batches: block by block, so that the temporaries stay small and in cache
+        result = _in_blocks(photos, xy, initial, **options)
+    else:
+        result = _intersect(photos, xy, initial, keep=keep, **options)
+    if errors == "raise" and result.errors:
+        raise result.errors[min(result.errors)]
+    return result
 
-        def block(start):
-            kw = dict(kwargs)
-            if init is not None:
-                kw["initial"] = init[start : start + BLOCK]
-            return collinearity_intersection(photos, xy[start : start + BLOCK], **kw)
 
-        starts = range(0, N, BLOCK)
-        if THREADS > 1:
-            with ThreadPoolExecutor(max_workers=THREADS) as pool:
-                parts = list(pool.map(block, starts))
-        else:
-            parts = [block(s) for s in starts]
-        result = _concatenate(parts)
-        if errors == "raise" and result.errors:
-            raise result.errors[min(result.errors)]
-        return result
-    if errors not in ("raise", "flag"):
-        raise InputError(f"errors must be 'raise' or 'flag', got {errors!r}")
-    if not (tol > 0 and int(max_iter) >= 1):
-        raise InputError("tol must be positive and max_iter at least 1")
+def _intersect(
+    photos: list[Photo],
+    xy: np.ndarray,
+    initial: str | npt.ArrayLike,
+    *,
+    weights: npt.ArrayLike | None,
+    sigma0_prior: float,
+    tol: float,
+    max_iter: int,
+    alpha: float,
+    keep: bool,
+    min_angle_deg: float,
+    check_behind: bool,
+) -> CollinearityIntersection:
+    """The stages of :func:`collinearity_intersection` for one batch, failing points flagged."""
+    n, N = len(photos), xy.shape[0]
     pw = observation_weights(weights, n, per="photo")
-    obs = xy.reshape(N, 2 * n)
     names = [p.name for p in photos]
     labels = [(name, axis) for name in names for axis in ("x", "y")]
-
-    status = np.full(N, "ok", dtype=object)
-    errs = {}
-
-    def fail(idx, exc_type, message):
-        for i in np.atleast_1d(idx):
-            i = int(i)
-            if status[i] == "ok":
-                status[i] = exc_type.__name__
-                errs[i] = exc_type(f"point index {i}: {message}")
-
-    # geometry: intersection angle
-    angle = intersection_angle(photos, xy)
-    small = angle < min_angle_deg
-    if np.any(small):
-        fail(
-            np.flatnonzero(small),
-            ParallelRaysError,
-            f"the rays are (nearly) parallel (intersection angle below {min_angle_deg} deg); "
-            "use photos with a longer base or check the image coordinates",
-        )
-
-    # initial values
-    parallax = None
-    X = np.full((N, 3), np.nan)
-    if isinstance(initial, str):
-        if initial not in ("auto", "parallax", "linear"):
-            raise InputError(f"initial must be 'auto', 'parallax', 'linear' or an (N, 3) array, got {initial!r}")
-        method = initial
-        if initial == "auto":
-            method = "parallax" if n == 2 and parallax_applicable(photos[0], photos[1]) else "linear"
-        if method == "parallax" and n != 2:
-            raise InputError(f"the parallax equation needs exactly two photos, got {n}")
-    else:
-        method = "given"
-        X = np.array(initial, dtype=float).reshape(-1, 3) * np.ones((N, 1))
-        if not np.all(np.isfinite(X)):
-            raise InputError("initial values contain NaN or infinite values")
-    act = np.flatnonzero(status == "ok")
-    if method == "parallax" and act.size:
-        Px = xy[:, 0, 0] - xy[:, 1, 0]
-        zero = np.abs(Px) < 1e-3
-        fail(
-            np.flatnonzero(zero & (status == "ok")),
-            ZeroParallaxError,
-            "the x-parallax is (nearly) zero, so the parallax equation gives no height",
-        )
-        act = np.flatnonzero(status == "ok")
-        B = float(np.hypot(photos[0].X0 - photos[1].X0, photos[0].Y0 - photos[1].Y0))
-        Zp = np.full(N, np.nan)
-        Zp[act] = (photos[0].Z0 + photos[1].Z0) / 2 - B * photos[0].camera.f / Px[act]
-        above = act[Zp[act] >= photos[0].Z0] if check_behind else act[:0]
-        fail(
-            above,
-            BehindCameraError,
-            "the parallax equation puts the point above the camera (are the photos in left-right order?)",
-        )
-        act = np.flatnonzero(status == "ok")
-        if act.size and check_behind:
-            X[act] = inverse_collinearity(photos[0], xy[act, 0], Zp[act])
-        elif act.size:
-            d = image_ray(photos[0], xy[act, 0])
-            X[act] = photos[0].centre + d * ((Zp[act] - photos[0].Z0) / d[:, 2])[:, None]
-        parallax = ParallaxInitialValues(Px=Px, B=B, Z=Zp, ground=X.copy())
-    elif method == "linear" and act.size:
-        try:
-            X[act] = ray_intersection(photos, xy[act])
-        except ParallelRaysError:  # find which ones, point by point
-            for i in act:
-                try:
-                    X[i] = ray_intersection(photos, xy[i : i + 1])[0]
-                except ParallelRaysError as e:
-                    fail(i, ParallelRaysError, str(e))
-    act = np.flatnonzero(status == "ok")
-    if act.size and check_behind:
-        q = np.stack([depth(p, X[act]) for p in photos], axis=1)
-        fail(
-            act[np.any(q >= 0, axis=1)],
-            BehindCameraError,
-            "the initial point lies behind a camera: the rays do not meet in front of the photos",
-        )
+    failures = _Failures(N)
+    angle = _flag_small_angles(photos, xy, min_angle_deg, failures)
+    method = _initial_method(initial, photos)
+    X, parallax = _initial_values(photos, xy, initial, method, failures, check_behind)
     X0 = X.copy()
-
-    # Gauss-Newton iteration in the lecture's form, element by element over the points
-    obs_cols = [np.ascontiguousarray(obs[:, i]) for i in range(2 * n)]
-    iterations = np.zeros(N, dtype=int)
-    steps = []
-    active = status == "ok"
-    for it in range(1, int(max_iter) + 1):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        every = idx.size == N
-        Xa = X if every else X[idx]
-        parts = _linearise(photos, Xa)
-        cols = obs_cols if idx.size == N else [c[idx] for c in obs_cols]
-        misc_cols = [o - v for o, v in zip(cols, (v for p in parts for v in p[:2]))]
-        N6, b3 = _normal_elements(parts, misc_cols, pw)
-        dX, sing = solve_symmetric_3x3(*N6, *b3)
-        if np.any(sing):
-            fail(idx[sing], SingularSystemError, "the normal matrix A^T P A is singular; the rays do not fix the point")
-            active[idx[sing]] = False
-        Xn = Xa + dX
-        if keep:
-            misc = np.stack(misc_cols, axis=1)
-            F = np.stack([v for p in parts for v in p[:2]], axis=1)
-            A = _design_matrix(parts)
-
-            def full(a, shape, idx=idx):
-                return _scatter(N, idx, a, shape)
-
-            Lfull = misc + np.einsum("mki,mi->mk", A, Xa)
-            steps.append(
-                IterationStep(
-                    A=full(A, (2 * n, 3)),
-                    F=full(F, (2 * n,)),
-                    L=full(Lfull, (2 * n,)),
-                    misclosure=full(misc, (2 * n,)),
-                    previous=full(Xa, (3,)),
-                    estimate=full(Xn, (3,)),
-                    change=full(dX, (3,)),
-                )
-            )
-        ok_step = ~sing
-        if every and not sing.any():
-            X = Xn
-        else:
-            X[idx[ok_step]] = Xn[ok_step]
-        iterations[idx] = it
-        done = (np.abs(dX[:, 0]) < tol) & (np.abs(dX[:, 1]) < tol) & (np.abs(dX[:, 2]) < tol)
-        active[idx[done]] = False
-        diverged = ok_step & ~np.isfinite(Xn[:, 0] + Xn[:, 1] + Xn[:, 2])
-        fail(idx[diverged], ConvergenceError, "the iteration diverged")
-        active[idx[diverged]] = False
-    still = np.flatnonzero(active)
-    fail(
-        still,
-        ConvergenceError,
-        f"no convergence within {max_iter} iterations (last change "
-        f"above tol = {tol} m); check the observations and the orientation",
-    )
-
-    okm = status == "ok"
-    act = np.flatnonzero(okm)
-    if act.size and check_behind:
-        q = np.stack([depth(p, X[act]) for p in photos], axis=1)
-        fail(act[np.any(q >= 0, axis=1)], BehindCameraError, "the intersected point lies behind a camera")
-    okm = status == "ok"
-    act = np.flatnonzero(okm)
-
-    # precision and blunder detection at the solution
-    r = 2 * n - 3
-    res = np.full((N, 2 * n), np.nan)
-    s0 = np.full(N, np.nan)
-    Q = np.full((N, 3, 3), np.nan)
-    rn = np.full((N, 2 * n), np.nan)
-    wstat = np.full((N, 2 * n), np.nan)
-    if act.size:
-        parts = _linearise(photos, X[act])
-        v = np.stack([c for p in parts for c in p[:2]], axis=1) - obs[act]
-        N6, _ = _normal_elements(parts, None, pw)
-        q00, q01, q02, q11, q12, q22 = invert_symmetric_3x3(*N6)
-        # diag(A Q A^T), one value per observation
-        aqa = np.empty_like(v)
-        for k, p in enumerate(parts):
-            for j, (a0, a1, a2) in enumerate((p[2:5], p[5:8])):
-                aqa[:, 2 * k + j] = (
-                    a0 * (q00 * a0 + 2 * (q01 * a1 + q02 * a2)) + a1 * (q11 * a1 + 2 * q12 * a2) + a2 * q22 * a2
-                )
-        wv, rnum = baarda_w_test(v, 1.0 / pw - aqa, pw, sigma0_prior)
-        res[act] = v
-        s0[act] = np.sqrt((v * v * pw).sum(axis=1) / r)
-        Q[act] = np.stack(
-            [np.stack([q00, q01, q02], -1), np.stack([q01, q11, q12], -1), np.stack([q02, q12, q22], -1)], axis=-2
-        )
-        rn[act] = rnum
-        wstat[act] = wv
-    crit = w_critical(alpha)
-    suspect = [None] * N
-    if r >= 2 and act.size:
-        for i, k in zip(act, data_snooping_suspect(wstat[act], crit)):
-            if k >= 0:
-                suspect[i] = labels[k]
-    cov = s0[:, None, None] ** 2 * Q
-    sig = np.sqrt(np.einsum("mii->mi", cov))
-    X[~okm] = np.nan
-    result = CollinearityIntersection(
+    obs = xy.reshape(N, 2 * n)
+    X, iterations, steps = _iterate(photos, obs, X, pw, tol, max_iter, keep, failures)
+    if check_behind:
+        _flag_behind(photos, X, failures, "the intersected point lies behind a camera")
+    stats = _statistics(photos, obs, X, pw, failures.active(), sigma0_prior, alpha, labels)
+    X[~failures.ok()] = np.nan
+    return CollinearityIntersection(
         ground=X,
         initial=X0,
         initial_method=method,
         parallax=parallax,
         iterations=iterations,
         history=steps,
-        residuals=res.reshape(N, n, 2),
-        redundancy=r,
-        sigma0=s0,
-        sigma0_prior=float(sigma0_prior),
-        cofactor=Q,
-        covariance=cov,
-        sigma=sig,
-        redundancy_numbers=rn,
-        w=wstat,
-        w_critical=crit,
-        suspect=suspect,
         intersection_angle=angle,
         photo_names=names,
         observation_labels=labels,
-        status=status.astype(str),
-        errors=errs,
+        status=failures.status.astype(str),
+        errors=failures.errors,
+        **stats,
     )
-    if errors == "raise" and errs:
-        raise errs[min(errs)]
-    return result
 
 
-def _concatenate(parts):
+# ----------------------------------------------------------------------------- helpers
+
+
+def _linearise(photos: list[Photo], X: np.ndarray) -> list[tuple[np.ndarray, ...]]:
+    """Per photo: F, G and the six ground partials at the estimates X (M, 3), as 8 arrays each."""
+    Xc, Yc, Zc = (np.ascontiguousarray(X[:, i]) for i in range(3))
+    return [ground_jacobian_elements(p, Xc, Yc, Zc) for p in photos]
+
+
+def _normal_elements(
+    parts: list[tuple[np.ndarray, ...]], l: list[np.ndarray] | None, pw: np.ndarray
+) -> tuple[list, list]:
+    """Upper triangle of A^T P A and A^T P l, accumulated element by element.
+
+    ``l`` is a list of 2n contiguous misclosure arrays (x, y per photo), or None when only
+    the normal matrix is needed.
+    """
+    n6 = [0.0] * 6
+    b3 = [0.0] * 3
+    for k, p in enumerate(parts):
+        for j, (a0, a1, a2) in enumerate((p[2:5], p[5:8])):
+            w = pw[2 * k + j]
+            wa0, wa1, wa2 = (a0, a1, a2) if w == 1.0 else (w * a0, w * a1, w * a2)
+            n6[0] = n6[0] + wa0 * a0
+            n6[1] = n6[1] + wa0 * a1
+            n6[2] = n6[2] + wa0 * a2
+            n6[3] = n6[3] + wa1 * a1
+            n6[4] = n6[4] + wa1 * a2
+            n6[5] = n6[5] + wa2 * a2
+            if l is not None:
+                li = l[2 * k + j]
+                b3[0] = b3[0] + wa0 * li
+                b3[1] = b3[1] + wa1 * li
+                b3[2] = b3[2] + wa2 * li
+    return n6, b3
+
+
+def _design_matrix(parts: list[tuple[np.ndarray, ...]]) -> np.ndarray:
+    """The design matrix A (M, 2n, 3) from the partials (for the iteration history)."""
+    rows = []
+    for p in parts:
+        rows.append(np.stack(p[2:5], axis=-1))
+        rows.append(np.stack(p[5:8], axis=-1))
+    return np.stack(rows, axis=1)
+
+
+def _concatenate(parts: list[CollinearityIntersection]) -> CollinearityIntersection:
     """Join the results of consecutive blocks of points into one."""
     first = parts[0]
 
-    def cat(name):
+    def cat(name: str) -> np.ndarray:
         return np.concatenate([getattr(p, name) for p in parts], axis=0)
 
     errs, offset = {}, 0
@@ -808,7 +719,7 @@ def _concatenate(parts):
     )
 
 
-def _scatter(N, idx, a, shape):
+def _scatter(N: int, idx: np.ndarray, a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     out = np.full((N,) + shape, np.nan)
     out[idx] = a
     return out

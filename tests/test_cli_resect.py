@@ -12,8 +12,8 @@ from printed import mismatches
 
 from photolib.cli import main
 from photolib.collinearity import collinearity, inverse_collinearity
-from photolib.control import space_resection
 from photolib.orientation import Camera, Photo
+from photolib.resection import space_resection
 from photolib.workbook.datasets import data_path
 
 CAM = {"x0": 0.008, "y0": -0.012, "f": 152.14}

@@ -16,19 +16,9 @@ from reference import project
 from scipy.optimize import least_squares
 
 from photolib.collinearity import collinearity, inverse_collinearity
-from photolib.control import (
-    compare_orientation,
-    data_snooping,
-    decompose_dlt,
-    dlt_initial_values,
-    dlt_resection,
-    projective_transformation,
-    ransac_resection,
-    relief_displacement_error,
-    similarity_initial_values,
-    space_resection,
-)
+from photolib.comparison import compare_orientation
 from photolib.dlt import DltParameters, dlt_from_orientation, dlt_projection
+from photolib.dlt_resection import decompose_dlt, dlt_resection
 from photolib.errors import (
     BehindCameraError,
     ConvergenceError,
@@ -37,8 +27,11 @@ from photolib.errors import (
     InputError,
     InsufficientControlError,
 )
+from photolib.homography import projective_transformation, relief_displacement_error
 from photolib.io import load_project
 from photolib.orientation import Camera, Photo
+from photolib.resection import dlt_initial_values, similarity_initial_values, space_resection
+from photolib.robust import data_snooping, ransac_resection
 from photolib.rotation import rotation_matrix
 from photolib.workbook.datasets import data_path
 

@@ -7,13 +7,10 @@ from reference import intersect_lsq, project
 
 from photolib.collinearity import collinearity
 from photolib.errors import BehindCameraError, ConvergenceError, InputError, ParallelRaysError, ZeroParallaxError
-from photolib.intersection import (
-    collinearity_intersection,
-    parallax_applicable,
-    parallax_initial_values,
-    ray_intersection,
-)
+from photolib.intersection import collinearity_intersection
 from photolib.orientation import Camera, Photo
+from photolib.parallax import parallax_applicable, parallax_initial_values
+from photolib.rays import ray_intersection
 
 # Lecture 5, Example 2 as printed on the slides.
 A1_SLIDE = [
