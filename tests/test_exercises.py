@@ -11,6 +11,14 @@ from photolib.workbook.exercises import EXERCISE_POINTS, check_exercise_5_1, che
 CHECKS = [check_exercise_5_1, check_exercise_5_2]
 
 
+def assert_not_attempted(check, *empties):
+    """Each of the empty answers gives a report that is not attempted and says so."""
+    for empty in empties:
+        report = check(empty)
+        assert not report.attempted
+        assert "not attempted" in repr(report)
+
+
 def _solve_independently(mistake=None):
     """Answers for points 2-8 by an independent least squares, optionally with a typical mistake."""
     p = load_lecture5()
@@ -44,10 +52,7 @@ def test_right_answers(check):
 
 @pytest.mark.parametrize("check", CHECKS)
 def test_not_attempted(check):
-    for empty in ({}, None):
-        report = check(empty)
-        assert not report.attempted
-        assert "not attempted" in repr(report)
+    assert_not_attempted(check, {}, None)
 
 
 @pytest.mark.parametrize("check", CHECKS)
@@ -65,7 +70,7 @@ def test_hints_for_typical_mistakes(check, mistake, words):
 def test_hint_for_M_instead_of_MT(check):
     """Inverse collinearity with M instead of R = M^T: the student's initial point and rays are wrong."""
     from photolib.intersection import collinearity_intersection
-    from photolib.workbook.exercises import _transposed_mistake
+    from photolib.workbook.exercises.mistakes import transposed_mistake as _transposed_mistake
 
     p = load_lecture5()
     photos = [_transposed_mistake(p.photos["1"]), _transposed_mistake(p.photos["2"])]
@@ -137,7 +142,7 @@ def test_student_copies_are_up_to_date():
 
 from reference import rotation_closed_form  # noqa: E402
 
-from photolib.dem import read_dem  # noqa: E402
+from photolib.demfile import read_dem  # noqa: E402
 from photolib.workbook.datasets import data_path  # noqa: E402
 from photolib.workbook.exercises import MONOPLOT_DEM, check_exercise_monoplot  # noqa: E402
 
@@ -256,10 +261,7 @@ def test_monoplot_right_answers(terrain, pid):
 
 
 def test_monoplot_not_attempted():
-    for empty in ({}, None, {"9": (1.0, 2.0, 3.0)}):
-        report = check_exercise_monoplot(empty)
-        assert not report.attempted
-        assert "not attempted" in repr(report)
+    assert_not_attempted(check_exercise_monoplot, {}, None, {"9": (1.0, 2.0, 3.0)})
 
 
 @pytest.mark.parametrize(
@@ -417,7 +419,7 @@ def test_resection_right_answer():
     # kappa given as kappa + 360 deg, and photolib's own objects, are right too
     turned = dict(answer, kappa=answer["kappa"] + 360.0)
     assert check_exercise_resection(turned).all_correct
-    from photolib.control import space_resection
+    from photolib.resection import space_resection
 
     ex, ids, rc, ground = _resection_data()
     xy = np.column_stack(ex.sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
@@ -426,10 +428,7 @@ def test_resection_right_answer():
 
 
 def test_resection_not_attempted():
-    for empty in ({}, None, {"omega": None}):
-        report = check_exercise_resection(empty)
-        assert not report.attempted
-        assert "not attempted" in repr(report)
+    assert_not_attempted(check_exercise_resection, {}, None, {"omega": None})
 
 
 @pytest.mark.parametrize(
@@ -563,9 +562,7 @@ def test_rectify_corners_right_answers(terrain):
 
 
 def test_rectify_corners_not_attempted():
-    for empty in ({}, None, {"corner": [1, 2]}):
-        report = check_exercise_rectify_corners(empty)
-        assert not report.attempted and "not attempted" in repr(report)
+    assert_not_attempted(check_exercise_rectify_corners, {}, None, {"corner": [1, 2]})
 
 
 @pytest.mark.parametrize(
@@ -676,9 +673,7 @@ def test_ortho_cell_right_answers(terrain):
 
 
 def test_ortho_cell_not_attempted():
-    for empty in ({}, None, {"z": 1.0}):
-        report = check_exercise_ortho_cell(empty)
-        assert not report.attempted and "not attempted" in repr(report)
+    assert_not_attempted(check_exercise_ortho_cell, {}, None, {"z": 1.0})
 
 
 @pytest.mark.parametrize(

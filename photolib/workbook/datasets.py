@@ -1,8 +1,10 @@
 """Where the workbook's data files live, and loaders for the lecture's data sets."""
 
+from __future__ import annotations
+
 from pathlib import Path
 
-from ..errors import InputError
+from photolib import InputError, Project, load_project
 
 __all__ = ["DATA_DIR", "data_path", "load_lecture5"]
 
@@ -10,7 +12,7 @@ __all__ = ["DATA_DIR", "data_path", "load_lecture5"]
 DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 
 
-def data_path(name):
+def data_path(name: str) -> Path:
     """Path of a file in the workbook's ``data/`` folder.
 
     Parameters
@@ -34,8 +36,6 @@ def data_path(name):
     return p
 
 
-def load_lecture5():
+def load_lecture5() -> Project:
     """The lecture's Example 1/2 photos and the points 1-8 of exercise 5 (a :class:`~photolib.io.Project`)."""
-    from ..io import load_project
-
     return load_project(data_path("lecture5.json"))

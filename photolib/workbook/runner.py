@@ -2,21 +2,23 @@
 
 ``python -m photolib.workbook [NOTEBOOK ...]`` re-executes solution notebooks in place,
 top to bottom in a fresh kernel started in the notebook's folder, without timing metadata,
-and then regenerates the student copies (:mod:`photolib.workbook.exercises`). With no arguments it
+and then regenerates the student copies (:mod:`photolib.workbook.student_copies`). With no arguments it
 runs every ``notebooks/*.ipynb``. Run it after a change to photolib that alters outputs.
 """
 
+from __future__ import annotations
+
 import argparse
-import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
-from .exercises import NOTEBOOK_DIR, write_student_copies
+from .student_copies import NOTEBOOK_DIR, notebook_text, write_student_copies
 
 __all__ = ["execute_notebook", "main"]
 
 
-def execute_notebook(path, timeout=600):
+def execute_notebook(path: str | Path, timeout: float = 600) -> None:
     """Execute one notebook in place (fresh kernel, cwd = its folder, no timing metadata)."""
     import nbformat
     from nbclient import NotebookClient
@@ -35,11 +37,10 @@ def execute_notebook(path, timeout=600):
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
     nb.metadata.pop("widgets", None)
-    text = json.dumps(nb, indent=1, ensure_ascii=False, sort_keys=True) + "\n"
-    path.write_text(text, encoding="utf-8")
+    path.write_text(notebook_text(nb), encoding="utf-8")
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     """Command line: execute the given (or all) solution notebooks, then write student copies."""
     parser = argparse.ArgumentParser(prog="python -m photolib.workbook", description=__doc__.split("\n\n")[1])
     parser.add_argument("notebooks", nargs="*", help="notebooks to execute (default: notebooks/*.ipynb)")

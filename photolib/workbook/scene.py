@@ -19,13 +19,15 @@ of an orthophoto of the same DEM, which lets the tests close the loop.
 
 Examples
 --------
->>> from photolib.raster import Georeference
+>>> from photolib import Georeference
 >>> t = ground_texture(Georeference(1000.5, 999.5, 1.0, (4, 5)))
 >>> t.dtype, t.shape
 (dtype('uint8'), (4, 5))
 >>> bool((ground_texture(Georeference(1001.5, 998.5, 1.0, (2, 2))) == t[1:3, 1:3]).all())  # window-independent
 True
 """
+
+from __future__ import annotations
 
 import os
 from dataclasses import dataclass
@@ -34,12 +36,28 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from ..dem import DEM
-from ..errors import InputError
-from ..monoplot import monoplot_robust
-from ..orientation import Photo
-from ..raster import Georeference, check_memory
-from ..sensor import Sensor
+from photolib import (
+    DEM,
+    Georeference,
+    InputError,
+    Photo,
+    Project,
+    Sensor,
+    load_project,
+    monoplot_robust,
+    read_dem,
+    read_geotiff,
+    read_image,
+    resample,
+    write_geotiff,
+    write_image,
+)
+from photolib._blocks import block_starts
+from photolib._checks import positive_number
+from photolib.raster import check_memory
+from photolib.visibility import footprint_on_dem
+
+from .datasets import data_path
 
 __all__ = [
     "ground_texture",
@@ -48,7 +66,9 @@ __all__ = [
     "ridge_dem",
     "photo_footprint_bounds",
     "texture_for_photo",
+    "truth_on",
     "Scene",
+    "scene_photo",
     "load_scene",
     "cache_dir",
     "SEED",
@@ -157,7 +177,9 @@ def _texture_block(X, Y, detail, seed):
     return np.clip(value, 0.0, 255.0)
 
 
-def ground_texture(georef, *, detail=1.0, seed=SEED, block_rows=None):
+def ground_texture(
+    georef: Georeference, *, detail: float = 1.0, seed: int = SEED, block_rows: int | None = None
+) -> np.ndarray:
     """The synthetic ground texture on a north-up grid.
 
     Parameters
@@ -179,38 +201,45 @@ def ground_texture(georef, *, detail=1.0, seed=SEED, block_rows=None):
 
     Examples
     --------
-    >>> from photolib.raster import Georeference
+    >>> from photolib import Georeference
     >>> t = ground_texture(Georeference(0.5, 199.5, 1.0, (200, 200)), detail=2.0)
     >>> bool(t.std() > 20)     # plenty of contrast
     True
     """
-    if not (np.isfinite(detail) and detail > 0):
-        raise InputError(f"detail must be a positive number of metres, got {detail!r}")
+    detail = positive_number(detail, "detail", unit="m")
     check_memory(georef.size, f"a {georef.shape[0]} x {georef.shape[1]} texture")
     X, Y = georef.cell_centres()
     block_rows = max(1, (1 << 17) // X.size) if block_rows is None else int(block_rows)
     out = np.empty(georef.shape, dtype=np.uint8)
-    for s in range(0, georef.shape[0], block_rows):
-        out[s : s + block_rows] = np.rint(_texture_block(X, Y[s : s + block_rows], float(detail), int(seed)))
+    for s in block_starts(georef.shape[0], block_rows):
+        out[s : s + block_rows] = np.rint(_texture_block(X, Y[s : s + block_rows], detail, int(seed)))
     return out
 
 
-def photo_footprint_bounds(photo, sensor, dem, *, margin=0.0):
+def photo_footprint_bounds(
+    photo: Photo, sensor: Sensor, dem: DEM, *, margin: float = 0.0
+) -> tuple[float, float, float, float]:
     """Bounding box (xmin, ymin, xmax, ymax), m, of a photo's footprint on the DEM (edge rays).
 
     Rays that miss the DEM are ignored; raises nothing as long as one edge ray hits it.
     """
-    rc = sensor.edge_pixels(8.0)
-    xy = np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
-    r = monoplot_robust(photo, dem, xy, errors="flag")
-    ok = r.status == "ok"
+    ground, status = footprint_on_dem(photo, sensor, dem, spacing=8.0)
+    ok = status == "ok"
     if not ok.any():
         raise InputError(f"no edge ray of photo {photo.name!r} reaches the DEM")
-    g = r.ground[ok]
+    g = ground[ok]
     return (g[:, 0].min() - margin, g[:, 1].min() - margin, g[:, 0].max() + margin, g[:, 1].max() + margin)
 
 
-def texture_for_photo(photo, sensor, dem, *, cell=None, detail=None, seed=SEED):
+def texture_for_photo(
+    photo: Photo,
+    sensor: Sensor,
+    dem: DEM,
+    *,
+    cell: float | None = None,
+    detail: float | None = None,
+    seed: int = SEED,
+) -> tuple[np.ndarray, Georeference]:
     """The texture on the part of the DEM that a photo sees (its footprint plus a margin).
 
     Parameters
@@ -239,6 +268,43 @@ def texture_for_photo(photo, sensor, dem, *, cell=None, detail=None, seed=SEED):
     return ground_texture(georef, detail=detail, seed=seed), georef
 
 
+def truth_on(georef: Georeference, texture: np.ndarray, texture_georef: Georeference) -> tuple[np.ndarray, np.ndarray]:
+    """The ground truth on another grid: the texture resampled bilinearly at the grid's cell centres.
+
+    What a perfect rectification or orthophoto on ``georef`` would show, to compare one with.
+
+    Parameters
+    ----------
+    georef : Georeference
+        The grid to resample onto (e.g. a rectification's or an orthophoto's ``georef``).
+    texture : ndarray, shape texture_georef.shape
+        The ground texture (:func:`ground_texture`, or ``Scene.texture``).
+    texture_georef : Georeference
+        Where the texture's cells are.
+
+    Returns
+    -------
+    values : ndarray, shape georef.shape
+        Grey values (:func:`photolib.rectify.resample`, bilinear: the texture's type, 0 where not ``ok``).
+    ok : ndarray of bool, shape georef.shape
+        Cell centres inside the texture's area.
+
+    Examples
+    --------
+    >>> tex_ref = Georeference(0.5, 99.5, 1.0, (100, 100))
+    >>> tex = ground_texture(tex_ref, detail=2.0)
+    >>> v, ok = truth_on(Georeference(10.5, 89.5, 1.0, (3, 4)), tex, tex_ref)   # cells on texture cells
+    >>> bool(ok.all()), bool((v == tex[10:13, 10:14]).all())
+    (True, True)
+    >>> v, ok = truth_on(Georeference(99.75, 50.0, 1.0, (1, 2)), tex, tex_ref)  # the second centre is outside
+    >>> ok.tolist()
+    [[True, False]]
+    """
+    X, Y = georef.cell_centres()
+    r, c = np.broadcast_arrays(*texture_georef.rowcol_of(X[None, :], Y[:, None]))
+    return resample(texture, r, c, "bilinear")
+
+
 @dataclass
 class SyntheticPhoto:
     """A rendered aerial photo.
@@ -257,10 +323,20 @@ class SyntheticPhoto:
     image: np.ndarray
     valid: np.ndarray
     nodata: int
-    ground: np.ndarray = None
+    ground: np.ndarray | None = None
 
 
-def synthetic_photo(photo, sensor, dem, texture, texture_georef, *, nodata=0, block_rows=None, keep_ground=False):
+def synthetic_photo(
+    photo: Photo,
+    sensor: Sensor,
+    dem: DEM,
+    texture: np.ndarray,
+    texture_georef: Georeference,
+    *,
+    nodata: int = 0,
+    block_rows: int | None = None,
+    keep_ground: bool = False,
+) -> SyntheticPhoto:
     """Render the photo a camera takes of the textured DEM.
 
     For every pixel centre (row, col): photo coordinates by the sensor, the first
@@ -291,7 +367,7 @@ def synthetic_photo(photo, sensor, dem, texture, texture_georef, *, nodata=0, bl
     Examples
     --------
     >>> from photolib.orientation import Camera, Photo
-    >>> from photolib.raster import Georeference
+    >>> from photolib import Georeference
     >>> dem = DEM.from_function(lambda X, Y: 0 * X + 100.0, x_origin=0.0, y_origin=200.0,
     ...                         cell_size=10.0, shape=(21, 21))
     >>> tex_ref = Georeference(0.5, 199.5, 1.0, (200, 200))
@@ -320,7 +396,7 @@ def synthetic_photo(photo, sensor, dem, texture, texture_georef, *, nodata=0, bl
     ground = np.full((H, W, 3), np.nan) if keep_ground else None
     tex = texture.astype(np.float32)
     cols = np.arange(W, dtype=float)
-    for r0 in range(0, H, block_rows):
+    for r0 in block_starts(H, block_rows):
         rows = np.arange(r0, min(H, r0 + block_rows), dtype=float)
         rr, cc = np.meshgrid(rows, cols, indexing="ij")
         xy = np.column_stack([a.ravel() for a in sensor.pixel_to_photo(rr, cc)])
@@ -342,14 +418,14 @@ def synthetic_photo(photo, sensor, dem, texture, texture_georef, *, nodata=0, bl
 
 def ridge_dem(
     *,
-    base=100.0,
-    crest_x=1000.0,
-    crest_height=250.0,
-    front=300.0,
-    back=10.0,
-    cell_size=10.0,
-    extent=(0.0, 0.0, 2000.0, 1500.0),
-):
+    base: float = 100.0,
+    crest_x: float = 1000.0,
+    crest_height: float = 250.0,
+    front: float = 300.0,
+    back: float = 10.0,
+    cell_size: float = 10.0,
+    extent: tuple[float, float, float, float] = (0.0, 0.0, 2000.0, 1500.0),
+) -> DEM:
     """A straight north-south ridge on flat ground, for occlusion tests.
 
     Height ``base`` everywhere except a ridge whose crest runs along X = ``crest_x`` at
@@ -393,7 +469,7 @@ def ridge_dem(
     return DEM.from_function(profile, x_origin=xmin, y_origin=ymax, cell_size=cell_size, shape=(ny, nx))
 
 
-def cache_dir():
+def cache_dir() -> Path:
     """Folder for generated scene files: ``$PHOTOLIB_CACHE``, else ``~/.cache/photolib`` (created)."""
     d = Path(os.environ.get("PHOTOLIB_CACHE") or Path.home() / ".cache" / "photolib")
     d.mkdir(parents=True, exist_ok=True)
@@ -427,7 +503,50 @@ class Scene:
     paths: dict
 
 
-def load_scene(photo_id="1", *, project=None, cache=True, refresh=False, cell=None, detail=None):
+def scene_photo(photo_id: str = "1", *, project: Project | None = None) -> tuple[Photo, Sensor, DEM]:
+    """The photo, its sensor and the terrain of a photo of the scene project, without rendering anything.
+
+    Parameters
+    ----------
+    photo_id : str
+        A photo of the project ("1", "2", "1-4k", "2-4k").
+    project : Project, optional
+        Default: ``data/scene.json``; its ``"scene"`` entry names the DEM (default ``terrain_dem.asc``).
+
+    Returns
+    -------
+    photo : Photo
+    sensor : Sensor
+    dem : DEM
+
+    Raises
+    ------
+    InputError
+        If the project has no such photo.
+
+    Examples
+    --------
+    >>> photo, sensor, dem = scene_photo("2")
+    >>> photo.name, sensor.shape, dem.shape
+    ('2', (400, 400), (321, 401))
+    """
+    project = load_project(data_path("scene.json")) if project is None else project
+    photo = project.photos.get(photo_id, None)
+    if photo is None:
+        raise InputError(f"no photo {photo_id!r} in the scene project (photos: {', '.join(project.photos)})")
+    dem = read_dem(data_path(project.raw.get("scene", {}).get("dem", "terrain_dem.asc")))
+    return photo, project.sensor(photo_id), dem
+
+
+def load_scene(
+    photo_id: str = "1",
+    *,
+    project: Project | None = None,
+    cache: bool = True,
+    refresh: bool = False,
+    cell: float | None = None,
+    detail: float | None = None,
+) -> Scene:
     """A photo of ``data/scene.json`` rendered over the course terrain, from the cache or made now.
 
     The texture and the photo are deterministic, so they are not kept in the
@@ -453,19 +572,9 @@ def load_scene(photo_id="1", *, project=None, cache=True, refresh=False, cell=No
     -------
     Scene
     """
-    from ..dem import read_dem
-    from ..io import load_project
-    from ..raster import read_geotiff, read_image, write_geotiff, write_image
-    from .datasets import data_path
-
     project = load_project(data_path("scene.json")) if project is None else project
-    photo = project.photos.get(photo_id, None)
-    if photo is None:
-        raise InputError(f"no photo {photo_id!r} in the scene project (photos: {', '.join(project.photos)})")
-    sensor = project.sensor(photo_id)
-    scene = project.raw.get("scene", {})
-    dem = read_dem(data_path(scene.get("dem", "terrain_dem.asc")))
-    seed = int(scene.get("seed", SEED))
+    photo, sensor, dem = scene_photo(photo_id, project=project)
+    seed = int(project.raw.get("scene", {}).get("seed", SEED))
     tag = "".join(f"_{k}{v:g}" for k, v in (("cell", cell), ("detail", detail)) if v is not None)
     paths = {}
     if cache:

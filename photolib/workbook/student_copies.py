@@ -1,0 +1,165 @@
+"""The student copies of the solution notebooks.
+
+Solution notebooks mark the exercise code with nbgrader's markers::
+
+    ### BEGIN SOLUTION
+    ...
+    ### END SOLUTION
+
+``python -m photolib.workbook.exercises`` writes a student copy of every such notebook into
+``notebooks/exercises/``: each marked region becomes ``# YOUR CODE HERE`` and
+``raise NotImplementedError()``, outputs are cleared, and the exercise cells are tagged
+``raises-exception`` so that "Run All" goes on past an unfinished exercise.
+``python -m photolib.workbook.exercises --check`` exits 1 when the copies are out of date.
+Notebooks are never executed here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+__all__ = ["NOTEBOOK_DIR", "BEGIN", "END", "student_copy", "notebook_text", "write_student_copies", "main"]
+
+#: The solution notebooks' folder (photolib is installed in editable mode from the repository).
+NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
+
+#: The markers of a solution region (each on a line of its own).
+BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
+
+
+def _strip_solution(source: str) -> tuple[str, bool]:
+    """Replace every BEGIN/END SOLUTION region of a cell's source; returns (new source, changed)."""
+    lines = source.split("\n")
+    out, inside, changed, indent = [], False, False, ""
+    for line in lines:
+        stripped = line.strip()
+        if stripped == BEGIN:
+            if inside:
+                raise ValueError("nested '### BEGIN SOLUTION'")
+            inside, changed = True, True
+            indent = line[: len(line) - len(line.lstrip())]
+            out.append(f"{indent}# YOUR CODE HERE")
+            out.append(f"{indent}raise NotImplementedError()")
+        elif stripped == END:
+            if not inside:
+                raise ValueError("'### END SOLUTION' without BEGIN")
+            inside = False
+        elif not inside:
+            out.append(line)
+    if inside:
+        raise ValueError("'### BEGIN SOLUTION' without END")
+    return "\n".join(out), changed
+
+
+def student_copy(nb: dict) -> dict | None:
+    """The student version of a solution notebook (a dict in nbformat 4 layout).
+
+    Solution regions are replaced, all outputs and execution counts are cleared, and
+    the exercise cells get the ``raises-exception`` tag.
+
+    Returns
+    -------
+    dict or None
+        None when the notebook has no solution regions.
+
+    Raises
+    ------
+    ValueError
+        If the markers do not pair up (nested, or BEGIN without END or END without BEGIN).
+    """
+    nb = copy.deepcopy(nb)
+    any_changed = False
+    for cell in nb["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        src = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
+        new, changed = _strip_solution(src)
+        cell["source"] = new
+        cell["outputs"] = []
+        cell["execution_count"] = None
+        cell.setdefault("metadata", {})
+        cell["metadata"].pop("execution", None)
+        if changed:
+            any_changed = True
+            tags = cell["metadata"].setdefault("tags", [])
+            if "raises-exception" not in tags:
+                tags.append("raises-exception")
+    return nb if any_changed else None
+
+
+def notebook_text(nb: dict) -> str:
+    """A notebook as stored in the repository: JSON, indent 1, keys sorted, UTF-8 text, final newline."""
+    return json.dumps(nb, indent=1, ensure_ascii=False, sort_keys=True) + "\n"
+
+
+def write_student_copies(notebook_dir: str | Path = NOTEBOOK_DIR, check: bool = False) -> list[str]:
+    """Write (or, with ``check``, compare) the student copies of all solution notebooks.
+
+    Parameters
+    ----------
+    notebook_dir : str or Path
+        The folder of the solution notebooks; the copies go into its ``exercises/`` subfolder.
+    check : bool
+        Only compare, write nothing.
+
+    Returns
+    -------
+    list of str
+        The student copies that were written or deleted (or that are out of date, with ``check``).
+    """
+    notebook_dir = Path(notebook_dir)
+    target = notebook_dir / "exercises"
+    expected = {}
+    for path in sorted(notebook_dir.glob("*.ipynb")):
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        sc = student_copy(nb)
+        if sc is not None:
+            expected[path.name] = notebook_text(sc)
+    stale = []
+    for name, text in expected.items():
+        dest = target / name
+        if not dest.exists() or dest.read_text(encoding="utf-8") != text:
+            stale.append(name)
+            if not check:
+                target.mkdir(exist_ok=True)
+                dest.write_text(text, encoding="utf-8")
+    extra = [p.name for p in target.glob("*.ipynb") if p.name not in expected] if target.is_dir() else []
+    for name in extra:
+        stale.append(name)
+        if not check:
+            (target / name).unlink()
+    return stale
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m photolib.workbook.exercises [--check]``: exit status 0, or 1 when ``--check`` finds stale copies."""
+    parser = argparse.ArgumentParser(
+        prog="python -m photolib.workbook.exercises",
+        description="Generate the student copies of the solution notebooks.",
+    )
+    parser.add_argument("--check", action="store_true", help="exit 1 if the student copies are out of date")
+    args = parser.parse_args(argv)
+    stale = write_student_copies(check=args.check)
+    if args.check:
+        if stale:
+            print(
+                "student copies out of date: " + ", ".join(stale) + "; run  python -m photolib.workbook.exercises",
+                file=sys.stderr,
+            )
+            return 1
+        print("student copies are up to date")
+        return 0
+    print(
+        f"wrote {len(stale)} student cop{'y' if len(stale) == 1 else 'ies'}"
+        + (": " + ", ".join(stale) if stale else " (all were up to date)")
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
