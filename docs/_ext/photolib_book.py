@@ -1,0 +1,220 @@
+"""Sphinx extension of the photolib book: lessons read from ``notebooks/``, the API pages.
+
+- :func:`read_notebook_link` is the myst-nb reader of ``docs/lessons/*.nblink`` (see ``conf.py``):
+  a link file holds the path of a solution notebook relative to the repository root, and the
+  book renders that notebook with its stored outputs.  The notebook is a dependency of its
+  page, so an incremental build picks up a re-executed notebook.
+- Every ``notebooks/*.ipynb`` must have a link file: a missing one is a warning (an error
+  under ``-W``), so a new lesson cannot silently miss the book.
+- ``.. photolib-api:: public`` writes the reference of ``photolib.__all__``, one section per
+  module that defines the names (the names are documented as ``photolib.NAME``, the way they
+  are imported); ``.. photolib-api:: workbook`` documents the public modules of
+  :mod:`photolib.workbook`.  Both follow the code, so a name added to ``__all__`` or a module
+  moved needs no edit here.  Each section has a label for links from other pages: ``api-`` and
+  the module path after ``photolib.``, dots and underscores as hyphens (``api-dlt-resection``, ``api-workbook-scene``).
+- The docstrings are written to be read as plain text too, where ``|w|`` is an absolute value;
+  reStructuredText would take it for a substitution.  :func:`escape_bars` escapes those bars
+  (outside literals, literal blocks, directives and doctests) after numpydoc has done its work.
+"""
+
+import importlib
+import inspect
+import os
+import pkgutil
+import re
+import sys
+from pathlib import Path
+
+import nbformat
+from docutils import nodes
+from docutils.statemachine import StringList
+from sphinx.application import Sphinx
+from sphinx.pycode import ModuleAnalyzer
+from sphinx.util import logging
+from sphinx.util.docutils import SphinxDirective
+from sphinx.util.nodes import nested_parse_with_titles
+
+LINK_SUFFIX = ".nblink"
+LESSONS = "lessons"
+
+logger = logging.getLogger(__name__)
+
+
+# ----------------------------------------------------------------------------- lessons
+
+
+# a markdown link to a sibling notebook, [text](02_intersection_dlt.ipynb) or (...ipynb#part)
+_NOTEBOOK_LINK = re.compile(r"\]\((?![a-z]+:)([^()\s/#]+)\.ipynb(#[^()\s]*)?\)")
+
+
+def read_notebook_link(text: str, root: str) -> nbformat.NotebookNode:
+    """The notebook named by a link file: its path relative to the repository ``root``.
+
+    Links between the notebooks (``[next](02_intersection_dlt.ipynb)``, right in Jupyter)
+    are pointed at the lessons' link files, so that they become links between the pages.
+    """
+    notebook = nbformat.read(Path(root) / text.strip(), as_version=4)
+    for cell in notebook.cells:
+        if cell.cell_type == "markdown":
+            cell.source = _NOTEBOOK_LINK.sub(r"](\1" + LINK_SUFFIX + r"\2)", cell.source)
+    return notebook
+
+
+def _link_target(app: Sphinx, docname: str) -> Path | None:
+    path = Path(app.env.doc2path(docname))
+    if path.suffix != LINK_SUFFIX:
+        return None
+    return Path(app.config.nb_custom_formats[LINK_SUFFIX][1]["root"]) / path.read_text(encoding="utf-8").strip()
+
+
+def _note_notebook(app: Sphinx, docname: str, source: list[str]) -> None:
+    target = _link_target(app, docname)
+    if target is not None:
+        app.env.note_dependency(str(target))
+
+
+def _check_every_lesson_linked(app: Sphinx) -> None:
+    root = Path(app.config.nb_custom_formats[LINK_SUFFIX][1]["root"])
+    lessons = Path(app.srcdir) / LESSONS
+    linked = {(root / p.read_text(encoding="utf-8").strip()).resolve() for p in lessons.glob("*" + LINK_SUFFIX)}
+    for notebook in sorted((root / "notebooks").glob("*.ipynb")):
+        if notebook.resolve() not in linked:
+            rel = notebook.relative_to(root).as_posix()
+            logger.warning(
+                f"{rel} has no page in the book: add docs/{LESSONS}/{notebook.stem}{LINK_SUFFIX} containing the line {rel}"
+            )
+
+
+# ----------------------------------------------------------------------------- API reference
+
+_INLINE_LITERAL = re.compile(r"``.+?``|`[^`]*`")
+_LITERAL_START = re.compile(r"^\s*\.\. \S+::|::\s*$")
+
+
+def _escape_line(line: str) -> str:
+    out, last = [], 0
+    for m in _INLINE_LITERAL.finditer(line):
+        out += [line[last : m.start()].replace("|", "\\|"), m.group(0)]
+        last = m.end()
+    return "".join(out) + line[last:].replace("|", "\\|")
+
+
+def escape_bars(lines: list[str]) -> None:
+    """Escape ``|`` in reStructuredText ``lines`` (in place) where it is text, not markup."""
+    literal_indent = None  # inside a literal block / directive: its introducing line's indent
+    doctest = False
+    for i, line in enumerate(lines):
+        stripped = line.strip()
+        indent = len(line) - len(line.lstrip())
+        if literal_indent is not None and (not stripped or indent > literal_indent):
+            continue
+        literal_indent = None
+        if doctest and stripped:
+            continue
+        doctest = stripped.startswith(">>>")
+        table_row = stripped.startswith("|") and stripped.endswith("|") and stripped.count("|") > 2
+        if doctest or not stripped or table_row or stripped.startswith(("| ", "+-", "+=")):
+            continue  # doctests, line blocks and tables keep their bars
+        if _LITERAL_START.search(line):
+            literal_indent = indent
+        lines[i] = _escape_line(line)
+
+
+def _escape_docstring_bars(app: Sphinx, what: str, name: str, obj, options, lines: list[str]) -> None:
+    escape_bars(lines)
+
+
+def _summary(module) -> str:
+    """First line of a module's docstring (its one-sentence summary)."""
+    doc = inspect.getdoc(module) or ""
+    return doc.strip().splitlines()[0] if doc.strip() else ""
+
+
+def _heading(text: str, underline: str) -> list[str]:
+    return [text, underline * len(text), ""]
+
+
+def _data_module(name: str, obj) -> str:
+    """The photolib module that defines the data object ``name`` (where its ``#:`` comment is)."""
+    for modname, module in sorted(sys.modules.items()):  # importing photolib imported them all
+        defines = modname.startswith("photolib.") and getattr(module, name, None) is obj
+        if defines and ("", name) in ModuleAnalyzer.for_module(modname).find_attr_docs():
+            return modname
+    return "photolib"
+
+
+def _object_lines(full: str, obj, module: str) -> list[str]:
+    """Directive documenting ``obj`` as ``full`` (data: with the ``#:`` comment of ``module``)."""
+    if inspect.isclass(obj) and issubclass(obj, BaseException):
+        return [f".. autoexception:: {full}", "   :no-members:", ""]
+    if inspect.isclass(obj):
+        return [f".. autoclass:: {full}", ""]
+    if callable(obj):
+        return [f".. autofunction:: {full}", ""]
+    namespace, name = full.rsplit(".", 1)
+    docs = ModuleAnalyzer.for_module(module).find_attr_docs().get(("", name), []) if module != "photolib" else []
+    value = repr(obj)
+    # no machine-specific paths, no screenfuls of data in the signature line
+    show = not isinstance(obj, os.PathLike) and "\n" not in value and len(value) <= 120
+    options = [f"   :module: {namespace}"] + ([f"   :value: {value}"] if show else [])
+    return [f".. py:data:: {name}", *options, ""] + [f"   {line}" for line in docs] + [""]
+
+
+def public_api_lines() -> list[str]:
+    """reStructuredText of ``photolib.__all__``, grouped by defining module in ``__all__`` order."""
+    photolib = importlib.import_module("photolib")
+    groups: dict[str, list[str]] = {}
+    for name in photolib.__all__:
+        obj = getattr(photolib, name)
+        module = obj.__module__ if inspect.isclass(obj) or inspect.isfunction(obj) else _data_module(name, obj)
+        groups.setdefault(module, []).append(name)
+    lines: list[str] = []
+    for module, names in groups.items():
+        label = "api-" + module.removeprefix("photolib.").replace(".", "-").replace("_", "-")
+        lines += [f".. _{label}:", ""] + _heading(module, "-")
+        lines += [_summary(importlib.import_module(module)), ""]
+        lines += [f"Defined in ``{module}``; import them from ``photolib``: ``from photolib import {names[0]}``.", ""]
+        for name in names:
+            lines += _object_lines(f"photolib.{name}", getattr(photolib, name), module)
+    return lines
+
+
+def workbook_api_lines() -> list[str]:
+    """reStructuredText of the public modules of :mod:`photolib.workbook`: docstring, then ``__all__``."""
+    workbook = importlib.import_module("photolib.workbook")
+    lines: list[str] = []
+    for info in pkgutil.iter_modules(workbook.__path__, "photolib.workbook."):
+        short = info.name.rsplit(".", 1)[-1]
+        if short.startswith("_"):
+            continue
+        module = importlib.import_module(info.name)
+        lines += [f".. _api-workbook-{short.replace('_', '-')}:", ""] + _heading(info.name, "-")
+        lines += [f".. automodule:: {info.name}", "   :no-members:", ""]
+        for name in getattr(module, "__all__", ()):
+            lines += _object_lines(f"{info.name}.{name}", getattr(module, name), info.name)
+    return lines
+
+
+class PhotolibApi(SphinxDirective):
+    """``.. photolib-api:: public`` or ``.. photolib-api:: workbook``."""
+
+    required_arguments = 1
+
+    def run(self) -> list[nodes.Node]:
+        which = self.arguments[0]
+        makers = {"public": public_api_lines, "workbook": workbook_api_lines}
+        if which not in makers:
+            raise self.error(f"photolib-api: expected one of {sorted(makers)}, got {which!r}")
+        source = self.get_source_info()[0]
+        content = StringList(makers[which](), source=source)
+        section = nodes.section()
+        nested_parse_with_titles(self.state, content, section)
+        return section.children
+
+
+def setup(app: Sphinx) -> dict:
+    app.connect("source-read", _note_notebook)
+    app.connect("autodoc-process-docstring", _escape_docstring_bars, priority=900)  # after numpydoc
+    app.connect("builder-inited", _check_every_lesson_linked)
+    app.add_directive("photolib-api", PhotolibApi)
+    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}

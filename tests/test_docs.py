@@ -1,0 +1,94 @@
+"""The book (docs/) builds with no warning and has what a reader needs offline.
+
+One build per test session, exactly the README's command but into a temporary folder
+(``python -m sphinx -W -b html docs OUT``); about 15 s on two cores. The tests then read the HTML.
+"""
+
+import html
+import inspect
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import photolib
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+EXTERNAL = re.compile(r"""<(?:script|link|img)\b[^>]*\b(?:src|href)=["'](?:https?:)?//""", re.IGNORECASE)
+
+
+@pytest.fixture(scope="module")
+def book(tmp_path_factory):
+    out = tmp_path_factory.mktemp("book") / "html"
+    done = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "-b", "html", "docs", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, f"the book does not build:\n{done.stdout[-3000:]}\n{done.stderr[-6000:]}"
+    assert "WARNING" not in done.stderr, done.stderr
+    return out
+
+
+def _text(path: Path) -> str:
+    """The visible text of an HTML page, tags removed, entities decoded, spaces collapsed."""
+    page = re.sub(r"<(script|style)\b.*?</\1>", " ", path.read_text(encoding="utf-8"), flags=re.DOTALL)
+    return " ".join(html.unescape(re.sub(r"<[^>]+>", " ", page)).split())
+
+
+def test_every_notebook_has_a_page(book):
+    assert NOTEBOOKS
+    for notebook in NOTEBOOKS:
+        page = book / "lessons" / f"{notebook.stem}.html"
+        assert page.is_file(), f"{notebook.name} has no page in the book"
+    pages = {p.relative_to(book).as_posix() for p in book.rglob("*.html")}
+    assert not [p for p in pages if "exercises/" in p], "the student copies must not be in the book"
+
+
+def test_lesson_pages_show_stored_outputs_and_navigation(book):
+    page = (book / "lessons" / f"{NOTEBOOKS[1].stem}.html").read_text(encoding="utf-8")
+    assert 'class="cell_output' in page, "stored outputs are rendered"
+    assert 'class="left-prev"' in page and 'class="right-next"' in page, "Previous/Next links"
+    index = (book / "index.html").read_text(encoding="utf-8")
+    for notebook in NOTEBOOKS:
+        assert f'href="lessons/{notebook.stem}.html"' in index, f"the landing page links {notebook.name}"
+    assert (book / "search.html").is_file() and (book / "searchindex.js").is_file()
+
+
+def test_api_reference_lists_the_public_api_with_docstrings(book):
+    page = (book / "api.html").read_text(encoding="utf-8")
+    missing = [name for name in photolib.__all__ if f'id="photolib.{name}"' not in page]
+    assert not missing, f"not in the API reference: {missing}"
+    summary = inspect.getdoc(photolib.collinearity_intersection).splitlines()[0]
+    assert summary in _text(book / "api.html")
+    workbook = (book / "workbook.html").read_text(encoding="utf-8")
+    assert 'id="module-photolib.workbook.datasets"' in workbook
+
+
+def test_conventions_page(book):
+    text = _text(book / "conventions.html")
+    for fact in ("mm", 'unit="deg"', "Mᵀ", "centre", "exit status", "PhotolibError"):
+        assert fact in text, fact
+
+
+def test_math_is_served_from_the_book_itself(book):
+    assert (book / "_static" / "mathjax" / "tex-chtml.js").is_file()
+    page = (book / "lessons" / f"{NOTEBOOKS[1].stem}.html").read_text(encoding="utf-8")
+    sources = re.findall(r"<script\b[^>]*\bsrc=\"([^\"]*mathjax[^\"]*)\"", page, flags=re.IGNORECASE)
+    assert sources == ["../_static/mathjax/tex-chtml.js"], sources
+    for path in book.rglob("*.html"):
+        found = EXTERNAL.findall(path.read_text(encoding="utf-8"))
+        assert not found, f"{path.relative_to(book)} loads from the network: {found}"
+
+
+def test_persian_is_right_to_left(book):
+    page = (book / "lessons" / "00_guide.html").read_text(encoding="utf-8")
+    assert 'dir="rtl"' in page
+    assert 'href="../_static/rtl.css' in page
+    css = (book / "_static" / "rtl.css").read_text(encoding="utf-8")
+    assert "direction: rtl" in css and "text-align: right" in css
