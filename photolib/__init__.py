@@ -27,6 +27,7 @@ from .errors import (
     OutsideDemError,
     ParallelRaysError,
     PhotolibError,
+    PlausibilityWarning,
     ProjectFileError,
     RasterFormatError,
     SingularSystemError,
@@ -106,6 +107,7 @@ __all__ = [
     "ImageSizeError",
     "ImageFileError",
     "MemoryBudgetError",
+    "PlausibilityWarning",
     # camera
     "R1",
     "R2",

@@ -46,6 +46,7 @@ __all__ = [
     "coordinates",
     "positive_numbers",
     "probability",
+    "json_text",
 ]
 
 T = TypeVar("T")
@@ -262,3 +263,18 @@ def probability(value: object, name: str = "probability", *, error: type[Excepti
     if not 0.0 < v < 1.0:
         raise error(f"{name} must be {need}, got {shorten(value)}")
     return v
+
+
+def json_text(value: object, limit: int = 60) -> str:
+    """A value of a parsed JSON document as JSON text, cut to ``limit`` characters with an ellipsis (for messages).
+
+    >>> json_text("cam")
+    '"cam"'
+    >>> json_text(list(range(100)), 20)
+    '[0, 1, 2, 3, 4, 5...'
+    """
+    try:
+        text = json.dumps(value, default=repr)
+    except (RecursionError, ValueError):  # nested too deeply, or a circular structure built in Python
+        return f"(a nested {type(value).__name__})"
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -25,6 +25,7 @@ __all__ = [
     "ImageSizeError",
     "ImageFileError",
     "MemoryBudgetError",
+    "PlausibilityWarning",
 ]
 
 
@@ -98,3 +99,7 @@ class ImageFileError(InputError):
 
 class MemoryBudgetError(InputError):
     """A result would need more memory than allowed; the message gives the estimate and how to reduce it."""
+
+
+class PlausibilityWarning(UserWarning):
+    """The input can be used but looks like nonsense (e.g. angles said to be radians that look like degrees)."""

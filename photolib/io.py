@@ -16,24 +16,67 @@ maps point ids to known ground coordinates. Unknown keys are ignored so that lat
 tools can add their own; a missing required key, a non-numeric or non-finite value,
 an unknown camera or photo id is a :class:`~photolib.errors.ProjectFileError` that
 names the offending entry.
+
+What :func:`load_project` refuses (a :class:`~photolib.errors.ProjectFileError` with a short
+message, never another exception): a path that is not a regular file (a directory, a FIFO, a
+device such as ``/dev/zero``) or is larger than :data:`MAX_PROJECT_BYTES`, both before reading;
+bytes that are not UTF-8; text that is not JSON or is nested too deeply; a key that appears twice
+in one object (anywhere: photos, cameras, points, the observations of a point, ...), named with
+where it is; a value of the wrong type (a camera id that is a list, a sensor size given as a
+string). Numbers too large for a float (e.g. 5000 digits) are read as infinity, which is refused
+where a number is needed.
+
+Plausibility of ``"angles": "rad"`` (degrees written into a file that says radians):
+
+- a rotation angle (omega, phi or kappa) with magnitude over 2 pi (:data:`RAD_ANGLE_LIMIT`)
+  is refused: no angle needs more than a full turn, so it is taken as degrees, and the message
+  suggests ``"angles": "deg"``;
+- omega or phi with magnitude over 0.5 rad (about 29 deg, :data:`RAD_TILT_LIMIT`) gives a
+  :class:`~photolib.errors.PlausibilityWarning`: the file is read as it says, but a tilt that
+  large is unusual for an aerial photo and is what degrees such as 2 or 3 look like in radians.
+  kappa may be anything up to a full turn.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
+import stat
+import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ._checks import json_number
-from .errors import InputError, ProjectFileError
+from ._checks import json_number, json_text, shorten
+from .errors import InputError, PlausibilityWarning, ProjectFileError
 from .orientation import Camera, Photo
 from .sensor import Sensor, sensor_from_dict
 
-__all__ = ["Project", "load_project", "parse_project", "EO_KEYS"]
+__all__ = [
+    "Project",
+    "load_project",
+    "parse_project",
+    "EO_KEYS",
+    "MAX_PROJECT_BYTES",
+    "RAD_ANGLE_LIMIT",
+    "RAD_TILT_LIMIT",
+]
 
 #: The exterior-orientation keys of a photo entry (all six, or none for a photo still to be oriented).
 EO_KEYS = ("omega", "phi", "kappa", "X0", "Y0", "Z0")
+
+#: The largest project file :func:`load_project` reads, bytes (1 GiB); a larger one is refused unread.
+MAX_PROJECT_BYTES = 1 << 30
+
+#: In a file with ``"angles": "rad"``, an angle with a larger magnitude (rad) is refused as degrees.
+RAD_ANGLE_LIMIT = 2 * math.pi
+
+#: In a file with ``"angles": "rad"``, omega or phi with a larger magnitude (rad) gives a PlausibilityWarning.
+RAD_TILT_LIMIT = 0.5
+
+#: Integers with more digits than this are read as floats (infinity beyond float range), not as Python ints.
+_INT_DIGITS = 400
 
 
 @dataclass
@@ -85,8 +128,8 @@ class Project:
         if photo_id in self.unoriented:
             return self.unoriented[photo_id]
         raise ProjectFileError(
-            f"no photo {photo_id!r} in the project file "
-            f"(photos: {', '.join([*self.photos, *self.unoriented]) or 'none'})"
+            f"no photo {shorten(photo_id)} in the project file "
+            f"(photos: {_listing([*self.photos, *self.unoriented], lambda k: str(k)[:40]) or 'none'})"
         )
 
     def photo(self, photo_id: str) -> Photo:
@@ -132,6 +175,18 @@ class Project:
         return ids, [obs[i] for i in ids]
 
 
+def _key(key: object) -> str:
+    """A key of the document as it is written in messages: JSON text, shortened."""
+    return json_text(key, 40)
+
+
+def _listing(ids: Iterable[object], show: object = _key, most: int = 8) -> str:
+    """The first ``most`` ids, comma-separated, and how many there are in all if more."""
+    ids = list(ids)
+    text = ", ".join(map(show, ids[:most]))
+    return text if len(ids) <= most else f"{text}, ... ({len(ids)} in all)"
+
+
 def _obj(doc: dict, key: str, where: str, required: bool = True) -> dict | None:
     """``doc[key]``, which must be a JSON object; None when it is absent and not ``required``."""
     if key not in doc:
@@ -157,7 +212,7 @@ def _fields(entry: dict, keys: tuple[str, ...], where: str, hint: str) -> dict[s
 def _vector(value: object, n: int, where: str, expected: str) -> tuple[float, ...]:
     """A JSON list of ``n`` numbers, e.g. image coordinates [x, y]."""
     if not isinstance(value, list) or len(value) != n:
-        raise ProjectFileError(f"{where}: expected {expected}, got {json.dumps(value)}")
+        raise ProjectFileError(f"{where}: expected {expected}, got {json_text(value)}")
     return tuple(json_number(v, f"{where}[{i}]", error=ProjectFileError) for i, v in enumerate(value))
 
 
@@ -166,13 +221,13 @@ def _angle_unit(doc: dict) -> str:
     units = _obj(doc, "units", "project")
     angle_unit = units.get("angles")
     if angle_unit not in ("deg", "rad"):
-        raise ProjectFileError(f'units.angles must be "deg" or "rad", got {json.dumps(angle_unit)}')
+        raise ProjectFileError(f'units.angles must be "deg" or "rad", got {json_text(angle_unit)}')
     if units.get("image", "mm") != "mm":
         raise ProjectFileError(
-            f'units.image must be "mm" (got {json.dumps(units.get("image"))}); convert image coordinates to millimetres'
+            f'units.image must be "mm" (got {json_text(units.get("image"))}); convert image coordinates to millimetres'
         )
     if units.get("ground", "m") != "m":
-        raise ProjectFileError(f'units.ground must be "m" (got {json.dumps(units.get("ground"))})')
+        raise ProjectFileError(f'units.ground must be "m" (got {json_text(units.get("ground"))})')
     return angle_unit
 
 
@@ -180,12 +235,12 @@ def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str,
     """Stage 2: the cameras, with their sensors and the sensor entries that cannot be used."""
     cameras, sensors, sensor_errors = {}, {}, {}
     for cid, c in _obj(doc, "cameras", "project").items():
-        where = f"cameras[{json.dumps(cid)}]"
+        where = f"cameras[{_key(cid)}]"
         if not isinstance(c, dict):
             raise ProjectFileError(f"{where}: expected an object with x0, y0, f")
         vals = _fields(c, ("x0", "y0", "f"), where, "(mm)")
         if vals["f"] <= 0:
-            raise ProjectFileError(f"{where}.f: the focal length must be positive (mm), got {c['f']}")
+            raise ProjectFileError(f"{where}.f: the focal length must be positive (mm), got {shorten(c['f'])}")
         cameras[cid] = Camera(name=cid, **vals)
         if "sensor" in c:
             try:
@@ -197,27 +252,56 @@ def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str,
     return cameras, sensors, sensor_errors
 
 
-def _photos(doc: dict, cameras: dict[str, Camera], angle_unit: str) -> tuple[dict[str, Photo], dict[str, Camera]]:
+def _plausible_angles(vals: dict[str, float], where: str, angle_unit: str, notes: list[str]) -> None:
+    """The plausibility rule for ``"angles": "rad"`` (module docstring): refuse > 2 pi, note a large tilt."""
+    if angle_unit != "rad":
+        return
+    for key in ("omega", "phi", "kappa"):
+        if abs(vals[key]) > RAD_ANGLE_LIMIT:
+            raise ProjectFileError(
+                f"{where}.{key}: {vals[key]:g} is more than a full turn (2 pi) in radians, as the file says "
+                'the angles are ("units": {"angles": "rad"}); if they are degrees, set "angles": "deg"'
+            )
+    tilted = [
+        f"{key} = {vals[key]:g} rad ({math.degrees(vals[key]):.0f} deg)"
+        for key in ("omega", "phi")
+        if abs(vals[key]) > RAD_TILT_LIMIT
+    ]
+    if tilted:
+        notes.append(
+            f"{where}: {' and '.join(tilted)}: a tilt this large is unusual for an aerial photo; "
+            'if the angles are degrees, set "units": {"angles": "deg"}'
+        )
+
+
+def _photo_camera(p: dict, where: str, cameras: dict[str, Camera]) -> Camera:
+    """The camera a photo entry names (its ``"camera"`` must be the id of one of ``cameras``)."""
+    if "camera" not in p:
+        raise ProjectFileError(f"{where}: missing required key 'camera'")
+    cid = p["camera"]
+    if not isinstance(cid, str) or cid not in cameras:
+        raise ProjectFileError(f"{where}.camera: unknown camera id {json_text(cid)} (cameras: {_listing(cameras)})")
+    return cameras[cid]
+
+
+def _photos(
+    doc: dict, cameras: dict[str, Camera], angle_unit: str, notes: list[str]
+) -> tuple[dict[str, Photo], dict[str, Camera]]:
     """Stage 3: the oriented photos, and the photos given with a camera only (still to be oriented)."""
     photos, unoriented = {}, {}
     hint = f"(give all six of {', '.join(EO_KEYS)}, or none for a photo still to be oriented)"
     for pid, p in _obj(doc, "photos", "project").items():
-        where = f"photos[{json.dumps(pid)}]"
+        where = f"photos[{_key(pid)}]"
         if not isinstance(p, dict):
             raise ProjectFileError(f"{where}: expected an object with camera, omega, phi, kappa, X0, Y0, Z0")
-        if "camera" not in p:
-            raise ProjectFileError(f"{where}: missing required key 'camera'")
-        if p["camera"] not in cameras:
-            raise ProjectFileError(
-                f"{where}.camera: unknown camera id {json.dumps(p['camera'])} "
-                f"(cameras: {', '.join(map(json.dumps, cameras))})"
-            )
+        camera = _photo_camera(p, where, cameras)
         if not any(key in p for key in EO_KEYS):  # a photo still to be oriented (space resection)
-            unoriented[pid] = cameras[p["camera"]]
+            unoriented[pid] = camera
             continue
         vals = _fields(p, EO_KEYS, where, hint)
+        _plausible_angles(vals, where, angle_unit, notes)
         try:
-            photos[pid] = Photo(cameras[p["camera"]], unit=angle_unit, name=pid, **vals)
+            photos[pid] = Photo(camera, unit=angle_unit, name=pid, **vals)
         except InputError as e:  # pragma: no cover - values were checked above
             raise ProjectFileError(f"{where}: {e}") from None
     return photos, unoriented
@@ -225,18 +309,16 @@ def _photos(doc: dict, cameras: dict[str, Camera], angle_unit: str) -> tuple[dic
 
 def _points(doc: dict, photo_ids: list[str]) -> dict[str, dict[str, tuple[float, float]]]:
     """Stage 4: the image coordinates of each point per photo id (optional entry)."""
-    points = {}
+    points, known = {}, set(photo_ids)
     for qid, obs in (_obj(doc, "points", "project", required=False) or {}).items():
-        where = f"points[{json.dumps(qid)}]"
+        where = f"points[{_key(qid)}]"
         if not isinstance(obs, dict):
             raise ProjectFileError(f"{where}: expected an object {{photo id: [x, y]}}")
         pts = {}
         for pid, xy in obs.items():
-            w = f"{where}[{json.dumps(pid)}]"
-            if pid not in photo_ids:
-                raise ProjectFileError(
-                    f"{w}: unknown photo id {json.dumps(pid)} (photos: {', '.join(map(json.dumps, photo_ids))})"
-                )
+            w = f"{where}[{_key(pid)}]"
+            if pid not in known:
+                raise ProjectFileError(f"{w}: unknown photo id {_key(pid)} (photos: {_listing(photo_ids) or 'none'})")
             pts[pid] = _vector(xy, 2, w, "image coordinates [x, y] in mm")
         points[qid] = pts
     return points
@@ -245,7 +327,7 @@ def _points(doc: dict, photo_ids: list[str]) -> dict[str, dict[str, tuple[float,
 def _control(doc: dict) -> dict[str, tuple[float, float, float]]:
     """Stage 5: the ground coordinates of the control points (optional entry)."""
     return {
-        qid: _vector(xyz, 3, f"control[{json.dumps(qid)}]", "ground coordinates [X, Y, Z] in m")
+        qid: _vector(xyz, 3, f"control[{_key(qid)}]", "ground coordinates [X, Y, Z] in m")
         for qid, xyz in (_obj(doc, "control", "project", required=False) or {}).items()
     }
 
@@ -254,27 +336,19 @@ def _crs(doc: dict) -> str | None:
     """Stage 6: the coordinate reference system of the ground frame (optional)."""
     crs = doc.get("crs")
     if crs is not None and not isinstance(crs, str):
-        raise ProjectFileError(f'crs: expected a string such as "EPSG:32639", got {json.dumps(crs)}')
+        raise ProjectFileError(f'crs: expected a string such as "EPSG:32639", got {json_text(crs)}')
     return crs
 
 
-def parse_project(doc: object) -> Project:
-    """Build a :class:`Project` from an already parsed JSON document (a dict).
-
-    The entries are read in stages: units, cameras (with their sensors), photos, points,
-    control, crs.
-
-    Raises
-    ------
-    ProjectFileError
-        Naming the first problem found.
-    """
+def _parse(doc: object) -> tuple[Project, list[str]]:
+    """The project, and the plausibility notes to warn about (:func:`parse_project` does the warning)."""
     if not isinstance(doc, dict):
         raise ProjectFileError("the project file must hold a JSON object {...} at the top level")
+    notes: list[str] = []
     angle_unit = _angle_unit(doc)
     cameras, sensors, sensor_errors = _cameras(doc)
-    photos, unoriented = _photos(doc, cameras, angle_unit)
-    return Project(
+    photos, unoriented = _photos(doc, cameras, angle_unit, notes)
+    project = Project(
         title=str(doc.get("title", "")),
         angle_unit=angle_unit,
         cameras=cameras,
@@ -287,10 +361,152 @@ def parse_project(doc: object) -> Project:
         sensor_errors=sensor_errors,
         unoriented=unoriented,
     )
+    return project, notes
+
+
+def _parse_checked(doc: object, prefix: str = "") -> Project:
+    """:func:`_parse`, with its notes issued as warnings (``prefix`` before each) and RecursionError mapped."""
+    try:
+        project, notes = _parse(doc)
+    except RecursionError:
+        raise ProjectFileError(f"{prefix}the document is nested too deeply to be a project") from None
+    except ProjectFileError as e:
+        raise ProjectFileError(f"{prefix}{e}") from None
+    for note in notes:
+        warnings.warn(f"{prefix}{note}", PlausibilityWarning, stacklevel=3)
+    return project
+
+
+def parse_project(doc: object) -> Project:
+    """Build a :class:`Project` from an already parsed JSON document (a dict).
+
+    The entries are read in stages: units, cameras (with their sensors), photos, points,
+    control, crs. Angles in radians are checked for plausibility (module docstring): over
+    2 pi is an error, omega or phi over 0.5 rad a :class:`~photolib.errors.PlausibilityWarning`.
+
+    Raises
+    ------
+    ProjectFileError
+        Naming the first problem found.
+
+    Warns
+    -----
+    PlausibilityWarning
+        When a file with ``"angles": "rad"`` has an omega or phi over 0.5 rad (degrees?).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> doc = {"units": {"angles": "rad"}, "cameras": {"c": {"x0": 0, "y0": 0, "f": 150}},
+    ...        "photos": {"1": {"camera": "c", "omega": 2, "phi": 3, "kappa": 6.1, "X0": 0, "Y0": 0, "Z0": 1000}}}
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     project = parse_project(doc)
+    >>> print(caught[0].message)  # doctest: +ELLIPSIS
+    photos["1"]: omega = 2 rad (115 deg) and phi = 3 rad (172 deg): a tilt this large is unusual ...
+    >>> doc["photos"]["1"]["kappa"] = 100
+    >>> parse_project(doc)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    photolib.errors.ProjectFileError: photos["1"].kappa: 100 is more than a full turn (2 pi) in radians, ...
+    """
+    return _parse_checked(doc)
+
+
+def _regular_file(path: Path, st: os.stat_result) -> None:
+    """Refuse what is not a regular file of at most MAX_PROJECT_BYTES (from its stat, before reading)."""
+    if not stat.S_ISREG(st.st_mode):
+        kinds = [(stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a device")]
+        kind = next((name for test, name in kinds if test(st.st_mode)), "a special file")
+        raise ProjectFileError(f"{path}: is {kind}, not a regular file; give the project's JSON file")
+    if st.st_size > MAX_PROJECT_BYTES:
+        raise ProjectFileError(
+            f"{path}: the file has {st.st_size:,} bytes, more than a project file may have "
+            f"({MAX_PROJECT_BYTES:,} bytes, photolib.io.MAX_PROJECT_BYTES)"
+        )
+
+
+def _read_bytes(path: Path) -> bytes:
+    """The bytes of a regular file of sane size: checked by stat before opening, and again once opened."""
+    try:
+        _regular_file(path, os.stat(path))
+        # O_NONBLOCK: if the path became a FIFO since the stat, opening it does not wait for a writer.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+        with open(fd, "rb") as fh:
+            _regular_file(path, os.fstat(fh.fileno()))
+            data = fh.read(MAX_PROJECT_BYTES + 1)
+    except ProjectFileError:
+        raise
+    except FileNotFoundError:
+        raise ProjectFileError(f"{path}: no such file") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL byte in the path
+        raise ProjectFileError(f"{path}: cannot read the file ({e.__class__.__name__})") from None
+    except MemoryError:
+        raise ProjectFileError(f"{path}: not enough memory to read the file") from None
+    if len(data) > MAX_PROJECT_BYTES:  # it grew while being read
+        raise ProjectFileError(f"{path}: the file has more than {MAX_PROJECT_BYTES:,} bytes (MAX_PROJECT_BYTES)")
+    return data
+
+
+def _json_int(text: str) -> int | float:
+    """A JSON integer: an int, or a float (infinity beyond float range) if it has very many digits."""
+    return int(text) if len(text) <= _INT_DIGITS else float(text)
+
+
+def _location(doc: object, target: object) -> str:
+    """Where the object ``target`` is in ``doc``, e.g. ``photos["1"]`` (found by identity, no recursion)."""
+    stack = [(doc, "")]
+    while stack:
+        node, where = stack.pop()
+        if node is target:
+            return where or "the top-level object"
+        items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+        for key, value in items:
+            if isinstance(value, (dict, list)):
+                if isinstance(key, int):
+                    step = f"[{key}]"
+                elif not where and key.isidentifier() and len(key) <= 40:  # a top-level key, e.g. photos
+                    step = key
+                else:
+                    step = f"[{_key(key)}]"
+                stack.append((value, where + step))
+    return "an object"  # pragma: no cover - the target is always in the document
+
+
+def _json_document(text: str) -> object:
+    """Parse JSON text; a key repeated in one object is an error that names it and where it is."""
+    repeated: list[tuple[dict, str]] = []
+
+    def pairs_hook(pairs: list[tuple[str, object]]) -> dict:
+        obj = dict(pairs)
+        if len(obj) < len(pairs):
+            seen: set[str] = set()
+            repeated.append((obj, next(k for k, _ in pairs if k in seen or seen.add(k))))
+        return obj
+
+    try:
+        doc = json.loads(text, object_pairs_hook=pairs_hook, parse_constant=float, parse_int=_json_int)
+    except json.JSONDecodeError as e:
+        raise ProjectFileError(f"not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
+    except RecursionError:
+        raise ProjectFileError("not a usable JSON document: arrays or objects nested too deeply") from None
+    except MemoryError:
+        raise ProjectFileError("not enough memory to parse the JSON document") from None
+    if repeated:
+        obj, key = repeated[0]
+        raise ProjectFileError(
+            f"duplicate key {_key(key)} in {_location(doc, obj)}: a key may appear only once in an object "
+            "(else the last value would silently replace the others)"
+        )
+    return doc
 
 
 def load_project(path: str | os.PathLike) -> Project:
     """Read a project file.
+
+    The file must be a regular file of at most :data:`MAX_PROJECT_BYTES` (checked before
+    reading), UTF-8 JSON without repeated keys in an object; what the module docstring lists
+    (including the plausibility rule for ``"angles": "rad"``) is refused with a short message.
 
     Parameters
     ----------
@@ -303,7 +519,13 @@ def load_project(path: str | os.PathLike) -> Project:
     Raises
     ------
     ProjectFileError
-        If the file is missing, not JSON, or not a valid project (the message says where).
+        If the file is missing, not a regular file, too large, not UTF-8 JSON, or not a valid
+        project (the message names the file and says where).
+
+    Warns
+    -----
+    PlausibilityWarning
+        As :func:`parse_project` (the message starts with the file's name).
 
     Examples
     --------
@@ -313,17 +535,15 @@ def load_project(path: str | os.PathLike) -> Project:
     ['1', '2']
     """
     path = Path(path)
+    data = _read_bytes(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ProjectFileError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ProjectFileError(f"{path}: cannot read the file ({e.__class__.__name__})") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ProjectFileError(
+            f"{path}: not a text (UTF-8) file: byte 0x{data[e.start]:02x} at offset {e.start} cannot be decoded"
+        ) from None
     try:
-        doc = json.loads(text, parse_constant=lambda c: float(c))
-    except json.JSONDecodeError as e:
-        raise ProjectFileError(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
-    try:
-        return parse_project(doc)
+        doc = _json_document(text)
     except ProjectFileError as e:
         raise ProjectFileError(f"{path}: {e}") from None
+    return _parse_checked(doc, f"{path}: ")

@@ -25,10 +25,24 @@ import numpy.typing as npt
 
 from .errors import InputError
 
-__all__ = ["ANGLE_UNITS", "angle_unit", "to_radians", "R1", "R2", "R3", "rotation_matrix", "angles_from_matrix"]
+__all__ = [
+    "ANGLE_UNITS",
+    "angle_unit",
+    "to_radians",
+    "R1",
+    "R2",
+    "R3",
+    "rotation_matrix",
+    "angles_from_matrix",
+    "POLE_COS",
+]
 
 #: The angle units every function here takes explicitly.
 ANGLE_UNITS = ("deg", "rad")
+
+#: :func:`angles_from_matrix` takes a rotation as gimbal-locked (phi = +-90 deg, omega = 0) when
+#: cos phi is below this (phi within about 6e-13 deg of the pole; floating-point level).
+POLE_COS = 1e-14
 
 
 def angle_unit(unit: object, *, what: str | None = None) -> str:
@@ -160,34 +174,66 @@ def rotation_matrix(omega: npt.ArrayLike, phi: npt.ArrayLike, kappa: npt.ArrayLi
     return R3(k, "rad") @ R2(p, "rad") @ R1(w, "rad")
 
 
+def _half_open(angle: np.ndarray, half_turn: float) -> np.ndarray:
+    """``angle`` in [-half_turn, half_turn] moved into [-half_turn, half_turn) (+half_turn becomes -half_turn)."""
+    return np.where(angle >= half_turn, angle - 2 * half_turn, angle) + 0.0  # + 0.0: no -0.0
+
+
 def angles_from_matrix(M: npt.ArrayLike, unit: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Recover (omega, phi, kappa) from M = R3(kappa) R2(phi) R1(omega).
+
+    The third row of M is (sin phi, -sin omega cos phi, cos omega cos phi), so
+
+    - phi = atan2(m31, hypot(m32, m33)), accurate at every attitude (unlike asin near +-90 deg);
+    - omega = atan2(-m32, m33);
+    - kappa is read off the rest, N = M (R2(phi) R1(omega))^T = R3(kappa), which holds for the
+      omega just found even where that omega is poorly determined, so the angles always rebuild M.
+
+    Gimbal lock: at phi = +-90 deg (a camera looking along +-X) only kappa + omega (phi = +90 deg)
+    or kappa - omega (phi = -90 deg) is defined. The convention there: when cos phi < :data:`POLE_COS`
+    (phi within about 6e-13 deg of +-90 deg, which includes phi = 90 deg given in degrees or
+    ``np.pi / 2`` in radians), omega = 0 and the whole rotation about the remaining axis is in kappa.
 
     Parameters
     ----------
     M : array_like, shape ``(..., 3, 3)``
-        Rotation matrix in the lecture's convention.
+        Rotation matrix in the lecture's convention (orthonormal, det +1).
     unit : {"deg", "rad"}
         Unit of the returned angles.
 
     Returns
     -------
     omega, phi, kappa : ndarray
-        Angles with -90 deg < phi < 90 deg (the principal solution).
+        Angles with omega and kappa in the half-open range [-180 deg, 180 deg) (never +180) and
+        -90 deg <= phi <= 90 deg. ``rotation_matrix(omega, phi, kappa, unit)`` gives M back to
+        about 1e-15 for any rotation matrix, at the poles too.
 
     Examples
     --------
     >>> w, p, k = angles_from_matrix(rotation_matrix(2, 3, 6.1, unit="deg"), "deg")
     >>> print(f"{float(w):.6f} {float(p):.6f} {float(k):.6f}")
     2.000000 3.000000 6.100000
+
+    At the pole omega is 0 and kappa takes kappa + omega (phi = +90 deg):
+
+    >>> w, p, k = angles_from_matrix(rotation_matrix(20, 90, 10, unit="deg"), "deg")
+    >>> print(f"{float(w):.6f} {float(p):.6f} {float(k):.6f}")
+    0.000000 90.000000 30.000000
+    >>> float(angles_from_matrix(rotation_matrix(0, 0, 180, unit="deg"), "deg")[2])
+    -180.0
     """
     angle_unit(unit)
     M = np.asarray(M, dtype=float)
     if M.shape[-2:] != (3, 3):
         raise InputError(f"a rotation matrix must have shape (..., 3, 3), got {M.shape}")
-    # M[2] = (sin p, -sin w cos p, cos w cos p); M[1,0], M[0,0] give kappa.
-    phi = np.arcsin(np.clip(M[..., 2, 0], -1.0, 1.0))
-    omega = np.arctan2(-M[..., 2, 1], M[..., 2, 2])
-    kappa = np.arctan2(-M[..., 1, 0], M[..., 0, 0])
-    out = (omega, phi, kappa)
-    return tuple(np.rad2deg(a) for a in out) if unit == "deg" else out
+    cos_phi = np.hypot(M[..., 2, 1], M[..., 2, 2])
+    phi = np.arctan2(M[..., 2, 0], cos_phi)
+    omega = np.where(cos_phi < POLE_COS, 0.0, np.arctan2(-M[..., 2, 1], M[..., 2, 2]))
+    # kappa from the first row of N = M A^T, A = R2(phi) R1(omega): N[0] = (cos kappa, sin kappa, 0).
+    cw, sw, cp, sp = np.cos(omega), np.sin(omega), np.cos(phi), np.sin(phi)
+    m0, m1, m2 = M[..., 0, 0], M[..., 0, 1], M[..., 0, 2]
+    kappa = np.arctan2(m1 * cw + m2 * sw, m0 * cp + (m1 * sw - m2 * cw) * sp)
+    if unit == "deg":
+        omega, phi, kappa = np.rad2deg(omega), np.rad2deg(phi), np.rad2deg(kappa)
+    half = 180.0 if unit == "deg" else np.pi
+    return _half_open(omega, half)[()], phi[()], _half_open(kappa, half)[()]  # [()]: scalars for one matrix

@@ -364,12 +364,17 @@ def sensor_from_dict(doc: object, *, name: str = "sensor", where: str | None = N
     Raises
     ------
     ProjectFileError
-        Naming the key that is missing or wrong.
+        Naming the key that is missing or wrong. The values must be JSON numbers (finite, not
+        strings such as ``"100"`` nor true/false), then valid for :class:`Sensor`.
 
     Examples
     --------
     >>> sensor_from_dict({"width_px": 400, "height_px": 400, "pixel_size": 0.5}, name="test")
     Sensor(width_px=400, height_px=400, pixel_size=0.5, name='test', fiducials=None)
+    >>> sensor_from_dict({"width_px": "400", "height_px": 400, "pixel_size": 0.5}, name="test")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.ProjectFileError: sensor of camera 'test'.width_px: expected a number, got "400"
     """
     where = where or f"sensor of camera {name!r}"
     if not isinstance(doc, dict):
@@ -382,6 +387,7 @@ def sensor_from_dict(doc: object, *, name: str = "sensor", where: str | None = N
             raise ProjectFileError(
                 f"{where}: missing required key {key!r}" + (" (mm)" if key == "pixel_size" else " (pixels)")
             )
+        json_number(doc[key], f"{where}.{key}", error=ProjectFileError)  # a JSON number, not a string such as "100"
     fid = None
     if "fiducials" in doc:
         marks = doc["fiducials"]
