@@ -108,7 +108,7 @@ def test_student_copy_replaces_solutions_and_clears_outputs():
             {"cell_type": "markdown", "metadata": {}, "source": "text"},
             {
                 "cell_type": "code",
-                "metadata": {},
+                "metadata": {"nbgrader": {"solution": True, "grade": False, "grade_id": "ex"}},
                 "execution_count": 3,
                 "outputs": [{"output_type": "stream"}],
                 "source": "answers = {}\n### BEGIN SOLUTION\nanswers['2'] = (1, 2, 3)\n### END SOLUTION\nprint(1)",
@@ -124,6 +124,7 @@ def test_student_copy_replaces_solutions_and_clears_outputs():
     assert "answers['2']" not in src and "# YOUR CODE HERE\nraise NotImplementedError()" in src
     assert src.startswith("answers = {}") and src.endswith("print(1)")
     assert sc["cells"][1]["metadata"]["tags"] == ["raises-exception"]
+    assert sc["cells"][1]["metadata"]["nbgrader"]["solution"]
     assert all(c.get("outputs", []) == [] for c in sc["cells"])
     assert sc["cells"][2]["execution_count"] is None
     assert student_copy({"cells": [nb["cells"][2]]}) is None
@@ -462,7 +463,7 @@ def test_resection_generic_hints():
     answer = _resection_answer()
     far = dict(answer, X0=answer["X0"] + 40.0)  # does not fit the GCPs
     assert "far more than the measuring accuracy" in check_exercise_resection(far).hint
-    near = dict(answer, X0=answer["X0"] + 0.05, Y0=answer["Y0"] - 0.05)  # fits, but is not the optimum
+    near = dict(answer, X0=answer["X0"] + 0.5, Y0=answer["Y0"] - 0.5)  # fits, but is not the optimum (0.1 m accepted)
     report = check_exercise_resection(near)
     assert report["angles"].status == "correct" and report["centre"].status == "wrong"
     assert "not their least-squares solution" in report.hint

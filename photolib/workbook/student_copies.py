@@ -1,15 +1,21 @@
-"""The student copies of the solution notebooks.
+"""The student copies of the solution notebooks, the same as nbgrader's ``generate_assignment`` makes.
 
-Solution notebooks mark the exercise code with nbgrader's markers::
+Solution notebooks are nbgrader source notebooks: the exercise cells carry nbgrader metadata
+(``solution: true``) and mark the exercise code with nbgrader's markers::
 
     ### BEGIN SOLUTION
     ...
     ### END SOLUTION
 
+the check cells are locked autograded test cells (``grade: true``, with points; each ends with the
+report's ``score(points)``, nbgrader's partial credit), and written answers are manually graded
+answer cells (markdown, ``solution: true, grade: true``).
+
 ``python -m photolib.workbook.exercises`` writes a student copy of every such notebook into
-``notebooks/exercises/``: each marked region becomes ``# YOUR CODE HERE`` and
-``raise NotImplementedError()``, outputs are cleared, and the exercise cells are tagged
-``raises-exception`` so that "Run All" goes on past an unfinished exercise.
+``notebooks/exercises/``, as nbgrader's ClearSolutions does: each marked region becomes
+``# YOUR CODE HERE`` and ``raise NotImplementedError()``, a solution cell without markers becomes
+that stub (code) or ``YOUR ANSWER HERE`` (markdown), outputs are cleared; in addition the
+exercise cells are tagged ``raises-exception`` so that "Run All" goes on past an unfinished exercise.
 ``python -m photolib.workbook.exercises --check`` exits 1 when the copies are out of date.
 Notebooks are never executed here.
 """
@@ -23,7 +29,18 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["NOTEBOOK_DIR", "BEGIN", "END", "student_copy", "notebook_text", "write_student_copies", "main"]
+__all__ = [
+    "NOTEBOOK_DIR",
+    "BEGIN",
+    "END",
+    "CODE_STUB",
+    "TEXT_STUB",
+    "is_solution_cell",
+    "student_copy",
+    "notebook_text",
+    "write_student_copies",
+    "main",
+]
 
 #: The solution notebooks' folder (photolib is installed in editable mode from the repository).
 NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
@@ -31,9 +48,17 @@ NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
 #: The markers of a solution region (each on a line of its own).
 BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 
+#: What replaces a solution (nbgrader's default stubs).
+CODE_STUB, TEXT_STUB = "# YOUR CODE HERE\nraise NotImplementedError()", "YOUR ANSWER HERE"
 
-def _strip_solution(source: str) -> tuple[str, bool]:
-    """Replace every BEGIN/END SOLUTION region of a cell's source; returns (new source, changed)."""
+
+def is_solution_cell(cell: dict) -> bool:
+    """Whether nbgrader's metadata marks the cell as a solution (an exercise or a written answer)."""
+    return bool(cell.get("metadata", {}).get("nbgrader", {}).get("solution", False))
+
+
+def _strip_solution(source: str, stub: str = CODE_STUB) -> tuple[str, bool]:
+    """Replace every BEGIN/END SOLUTION region of a cell's source by ``stub``; returns (new source, changed)."""
     lines = source.split("\n")
     out, inside, changed, indent = [], False, False, ""
     for line in lines:
@@ -43,8 +68,7 @@ def _strip_solution(source: str) -> tuple[str, bool]:
                 raise ValueError("nested '### BEGIN SOLUTION'")
             inside, changed = True, True
             indent = line[: len(line) - len(line.lstrip())]
-            out.append(f"{indent}# YOUR CODE HERE")
-            out.append(f"{indent}raise NotImplementedError()")
+            out.extend(indent + s for s in stub.split("\n"))
         elif stripped == END:
             if not inside:
                 raise ValueError("'### END SOLUTION' without BEGIN")
@@ -59,8 +83,8 @@ def _strip_solution(source: str) -> tuple[str, bool]:
 def student_copy(nb: dict) -> dict | None:
     """The student version of a solution notebook (a dict in nbformat 4 layout).
 
-    Solution regions are replaced, all outputs and execution counts are cleared, and
-    the exercise cells get the ``raises-exception`` tag.
+    Solution regions and solution cells are replaced (as nbgrader's ``generate_assignment`` does), all
+    outputs and execution counts are cleared, and the exercise cells get the ``raises-exception`` tag.
 
     Returns
     -------
@@ -70,16 +94,23 @@ def student_copy(nb: dict) -> dict | None:
     Raises
     ------
     ValueError
-        If the markers do not pair up (nested, or BEGIN without END or END without BEGIN).
+        If the markers do not pair up (nested, or BEGIN without END or END without BEGIN), or a
+        solution region is in a cell not marked as a solution (nbgrader refuses that too).
     """
     nb = copy.deepcopy(nb)
     any_changed = False
     for cell in nb["cells"]:
-        if cell["cell_type"] != "code":
-            continue
         src = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
-        new, changed = _strip_solution(src)
+        code = cell["cell_type"] == "code"
+        new, changed = _strip_solution(src, CODE_STUB if code else TEXT_STUB)
+        if changed and not is_solution_cell(cell):
+            raise ValueError(f"solution region in a cell without nbgrader's solution metadata: {src[:60]!r}")
+        if is_solution_cell(cell) and not changed:
+            new, changed = (CODE_STUB if code else TEXT_STUB), True
         cell["source"] = new
+        if not code:
+            any_changed |= changed
+            continue
         cell["outputs"] = []
         cell["execution_count"] = None
         cell.setdefault("metadata", {})

@@ -16,17 +16,25 @@ M^T belongs) -- gives a hint. It never prints the correct answer.
 - :mod:`~photolib.workbook.exercises.monoplot`: monoplotting with the DEM (notebook 05);
 - :mod:`~photolib.workbook.exercises.rectification`: the corners on the mean-height plane (notebook 06);
 - :mod:`~photolib.workbook.exercises.orthophoto`: one orthophoto cell into the photo (notebook 07);
-- :mod:`~photolib.workbook.exercises.resection`: space resection from GCPs (notebook 08).
+- :mod:`~photolib.workbook.exercises.resection`: space resection from GCPs (notebook 08);
+- :mod:`~photolib.workbook.exercises.real_photos`: a feature of two real photos intersected (notebook 09).
 
 The student copies of the notebooks are made by :mod:`photolib.workbook.student_copies`
 (``python -m photolib.workbook.exercises [--check]``); its names are re-exported here.
 """
 
 from ..student_copies import NOTEBOOK_DIR, student_copy, write_student_copies
-from .dlt_collinearity import EXERCISE_POINTS, check_exercise_5_1, check_exercise_5_2, check_points
-from .feedback import ExerciseReport, ItemizedReport, PointFeedback
+from .dlt_collinearity import (
+    EXERCISE_POINTS,
+    check_dlt_vs_collinearity,
+    check_exercise_5_1,
+    check_exercise_5_2,
+    check_points,
+)
+from .feedback import ExerciseReport, ItemizedReport, PointFeedback, feedback_mode, set_feedback_mode
 from .monoplot import MONOPLOT_DEM, check_exercise_monoplot
 from .orthophoto import ORTHO_CELL_EXERCISE, check_exercise_ortho_cell
+from .real_photos import REAL_PHOTOS_EXERCISE, check_exercise_real_photos
 from .rectification import RECTIFY_CORNERS_EXERCISE, check_exercise_rectify_corners
 from .resection import (
     RESECTION_EXERCISE_PHOTO,
@@ -49,6 +57,10 @@ __all__ = [
     "check_points",
     "check_exercise_5_1",
     "check_exercise_5_2",
+    "check_dlt_vs_collinearity",
+    # feedback modes ("self-study" says how far off; "graded" only right / wrong / which step)
+    "feedback_mode",
+    "set_feedback_mode",
     # monoplotting (notebook 05)
     "MONOPLOT_DEM",
     "check_exercise_monoplot",
@@ -64,6 +76,9 @@ __all__ = [
     "ResectionExercise",
     "resection_exercise_data",
     "check_exercise_resection",
+    # real photos (notebook 09)
+    "REAL_PHOTOS_EXERCISE",
+    "check_exercise_real_photos",
     # student copies (photolib.workbook.student_copies)
     "NOTEBOOK_DIR",
     "student_copy",

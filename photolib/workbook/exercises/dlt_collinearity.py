@@ -1,10 +1,13 @@
 """Exercise 5 of the lecture, parts 1 and 2 (notebooks 02 and 03): points 2-8 by DLT and by collinearity.
 
 The student intersects the lecture's points 2-8 from photos 1 and 2 of ``data/lecture5.json``;
-the check recomputes them with photolib (:func:`~photolib.dlt.dlt_intersection`,
-:func:`~photolib.intersection.collinearity_intersection`) and with the typical mistakes made on
-purpose (degrees as radians, the photos swapped, M^T for M, by both methods), and names the
-mistake an answer matches.
+the check recomputes them inside the checking function with photolib
+(:func:`~photolib.dlt.dlt_intersection`, :func:`~photolib.intersection.collinearity_intersection`)
+and with the typical mistakes made on purpose (degrees as radians, the photos swapped, M^T for M,
+f or the image coordinates in metres, the signs of f and of the principal point, the principal
+point left out, the erratum X02 = 2033 m, the slide's rounded DLT parameters, one iteration only),
+and names the mistake an answer matches. Points in the wrong order and X, Y swapped are recognised
+from the answers themselves.
 """
 
 from __future__ import annotations
@@ -13,53 +16,120 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from photolib import Photo, PhotolibError, collinearity_intersection, dlt_intersection
+from photolib import Camera, DltParameters, Photo, PhotolibError, collinearity_intersection, dlt_from_orientation
+from photolib import dlt_intersection as _dlt
 
 from ..datasets import load_lecture5
-from .feedback import ExerciseReport, answer_dict, closest_hint, grade_points, same_status
+from .feedback import (
+    ExerciseReport,
+    answer_dict,
+    as_vector,
+    closest_hint,
+    grade_points,
+    item_feedback,
+    missing,
+    same_status,
+    unknown_keys,
+    wrong_feedback,
+)
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, units_hint
 
-__all__ = ["EXERCISE_POINTS", "check_points", "check_exercise_5_1", "check_exercise_5_2"]
+__all__ = [
+    "EXERCISE_POINTS",
+    "INTERSECTION_HINTS",
+    "check_points",
+    "check_exercise_5_1",
+    "check_exercise_5_2",
+    "check_dlt_vs_collinearity",
+]
 
 #: Points of lecture exercise 5 (part 1 by DLT, part 2 by collinearity).
 EXERCISE_POINTS = ("2", "3", "4", "5", "6", "7", "8")
 
 Mistake = Callable[[list, np.ndarray], tuple[list, np.ndarray]]
 
-#: The typical mistakes: (hint, what they do to the photos and the image coordinates (N, 2 photos, 2)).
+#: The hints of the intersection exercises, by mistake.
+INTERSECTION_HINTS = {
+    "radians": RADIANS_HINT,
+    "swapped": "the photos are swapped: x', y' belong to photo 1 and x'', y'' to photo 2",
+    "transposed": "M and R = M^T are mixed up: collinearity uses M (ground -> image), inverse collinearity uses M^T",
+    "f_metres": "f is in mm (152.14), like the image coordinates: do not convert it to metres",
+    "xy_metres": "the image coordinates are in mm, like x0, y0 and f: do not convert them to metres",
+    "f_sign": "the sign of f: the lecture's equations have x = x0 - f * (...) / (...), with f = +152.14 mm",
+    "pp_sign": "the sign of the principal point: subtract x0, y0 from the image coordinates (x - x0), do not add them",
+    "pp_missing": "the principal point x0 = 0.008 mm, y0 = -0.012 mm is left out: use x - x0 and y - y0",
+    "erratum": "photo 2's X0 is 1966 m (the data table's 2033 m is the erratum of notebook 03)",
+    "rounded_dlt": "these are the slide's rounded DLT parameters: compute L1..L11 from the orientation at full precision",
+    "one_iteration": "this is the estimate after one iteration: iterate until the largest change is below 0.00001 m",
+    "order": "the answers are in the wrong order: each point's answer belongs to another point id",
+    "xy_swapped": "X and Y are swapped",
+    "height": "X and Y are right but Z is not: check the height formula and the sign of f",
+}
+
+
+def _camera(photo: Photo, x0: float, y0: float, f: float) -> Photo:
+    cam = Camera(x0, y0, f)
+    return Photo(cam, *photo.angles_deg, photo.X0, photo.Y0, photo.Z0, unit="deg", name=photo.name)
+
+
+def _with_camera(how: Callable[[Camera], tuple[float, float, float]]) -> Mistake:
+    return lambda photos, xy: ([_camera(p, *how(p.camera)) for p in photos], xy)
+
+
+def _f_sign(photos: list, xy: np.ndarray) -> tuple[list, np.ndarray]:
+    """-f in place of f: the same as the image vectors (x - x0, y - y0) reflected through the principal point."""
+    pp = np.array([[p.camera.x0, p.camera.y0] for p in photos])
+    return photos, 2 * pp - xy
+
+
+def _erratum(photos: list, xy: np.ndarray) -> tuple[list, np.ndarray]:
+    p2 = photos[1]
+    return [photos[0], Photo(p2.camera, *p2.angles_deg, 2033.0, p2.Y0, p2.Z0, unit="deg", name=p2.name)], xy
+
+
+def _rounded_dlt(photos: list, xy: np.ndarray) -> tuple[list, np.ndarray]:
+    """The DLT parameters as the slide prints them: L1..L8 to 4 decimals, L9..L11 to 5 significant digits."""
+    out = []
+    for p in photos:
+        L = np.array(dlt_from_orientation(p).L)
+        L[:8] = np.round(L[:8], 4)
+        L[8:] = [float(f"{v:.5g}") for v in L[8:]]
+        out.append(DltParameters(L, name=p.name))
+    return out, xy
+
+
+#: The typical mistakes: (hint key, what they do to the photos and the image coordinates (N, 2 photos, 2)).
 _MISTAKES: tuple[tuple[str, Mistake], ...] = (
-    (RADIANS_HINT, lambda photos, xy: ([as_radians_mistake(p) for p in photos], xy)),
-    (
-        "the photos are swapped: x', y' belong to photo 1 and x'', y'' to photo 2",
-        lambda photos, xy: (photos, xy[:, ::-1]),
-    ),
-    (
-        "M and R = M^T are mixed up: collinearity uses M (ground -> image), inverse collinearity uses M^T",
-        lambda photos, xy: ([transposed_mistake(p) for p in photos], xy),
-    ),
+    ("radians", lambda photos, xy: ([as_radians_mistake(p) for p in photos], xy)),
+    ("swapped", lambda photos, xy: (photos, xy[:, ::-1])),
+    ("transposed", lambda photos, xy: ([transposed_mistake(p) for p in photos], xy)),
+    ("f_metres", _with_camera(lambda c: (c.x0, c.y0, c.f / 1000))),
+    ("xy_metres", lambda photos, xy: (photos, xy / 1000)),
+    ("f_sign", _f_sign),
+    ("pp_sign", _with_camera(lambda c: (-c.x0, -c.y0, c.f))),
+    ("pp_missing", _with_camera(lambda c: (0.0, 0.0, c.f))),
+    ("erratum", _erratum),
+    ("rounded_dlt", _rounded_dlt),
 )
 
 
-def _solve(method: str, photos: list[Photo], xy: np.ndarray, strict: bool = True) -> np.ndarray:
-    if method == "dlt":
-        return dlt_intersection(photos, xy).ground
-    return collinearity_intersection(photos, xy, errors="flag", history=False, check_behind=strict).ground
-
-
-def _mistake_solutions(photos: list[Photo], xy: np.ndarray) -> list[tuple[str, np.ndarray]]:
+def _mistake_solutions(photos: list[Photo], xy: np.ndarray, solve: Callable) -> list[tuple[str, np.ndarray]]:
     """What the typical mistakes produce, by both methods: list of (hint, ground points (N, 3)).
 
     A wrong input gives rays that do not meet, and then the two methods disagree. A student's own
     program does not refuse a point behind the cameras as photolib does, so neither do these solutions.
     """
     variants = []
-    for hint, make in _MISTAKES:
+    for key, make in _MISTAKES:
         for how in ("collinearity", "dlt"):
             try:
                 with np.errstate(all="ignore"):
-                    variants.append((hint, _solve(how, *make(photos, xy), strict=False)))
-            except PhotolibError:
+                    variants.append((INTERSECTION_HINTS[key], solve(how, *make(photos, xy), strict=False)))
+            except (PhotolibError, AttributeError, TypeError, ValueError):
                 continue
+    with np.errstate(all="ignore"):
+        steps = collinearity_intersection(photos, xy, errors="flag", history=True, check_behind=False).history
+    variants.append((INTERSECTION_HINTS["one_iteration"], steps[0].estimate))
     return variants
 
 
@@ -70,8 +140,12 @@ def _intersection_hint(
     hint = closest_hint(a, variants, k, max(tolerance, 1e-3 * d))
     if hint is None:
         hint = units_hint(a, reference[k], tolerance)
+    if hint is None and np.linalg.norm(a[[1, 0, 2]] - reference[k]) <= tolerance:
+        hint = INTERSECTION_HINTS["xy_swapped"]
+    if hint is None and any(np.linalg.norm(a - r) <= tolerance for j, r in enumerate(reference) if j != k):
+        hint = INTERSECTION_HINTS["order"]
     if hint is None and np.linalg.norm(a[:2] - reference[k, :2]) <= tolerance:
-        hint = "X and Y are right but Z is not: check the height formula and the sign of f"
+        hint = INTERSECTION_HINTS["height"]
     return hint
 
 
@@ -88,7 +162,7 @@ def check_points(
     Parameters
     ----------
     answers : dict of point id -> (X, Y, Z), or None
-        The student's answers in m (keys may be int or str).
+        The student's answers in m (keys may be int or str; any array shape holding three numbers).
     method : {"dlt", "collinearity"}
         How the reference is computed.
     points : sequence of str
@@ -108,14 +182,21 @@ def check_points(
     project = load_lecture5()
     photos = [project.photos["1"], project.photos["2"]]
     xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in points])
-    reference = _solve(method, photos, xy)
-    variants = _mistake_solutions(photos, xy)
+
+    def solve(how: str, photos: list, xy: np.ndarray, strict: bool = True) -> np.ndarray:
+        if how == "dlt":
+            return _dlt(photos, xy).ground
+        return collinearity_intersection(photos, xy, errors="flag", history=False, check_behind=strict).ground
+
+    reference = solve(method, photos, xy)
+    variants = _mistake_solutions(photos, xy, solve)
 
     def hint_for(k: int, a: np.ndarray, d: float) -> str | None:
         return _intersection_hint(a, d, k, reference, variants, tolerance)
 
     fallback = "check each step against the lecture's worked example"
-    return ExerciseReport(title, grade_points(points, answers, reference, tolerance, hint_for, fallback))
+    items = grade_points(points, answers, reference, tolerance, hint_for, fallback)
+    return ExerciseReport(title, items, unknown=unknown_keys(answers, points))
 
 
 def check_exercise_5_1(answers: dict | None, tolerance: float = 0.01) -> ExerciseReport:
@@ -165,3 +246,58 @@ def check_exercise_5_2(answers: dict | None, tolerance: float = 0.01) -> Exercis
     ExerciseReport
     """
     return check_points(answers, "collinearity", tolerance=tolerance, title="exercise 5.2 (collinearity)")
+
+
+def check_dlt_vs_collinearity(differences: dict | None, tolerance: float = 0.001) -> ExerciseReport:
+    """Self-check of notebook 03's exercise 5.2b: the differences DLT - collinearity of points 2-8, in mm.
+
+    Parameters
+    ----------
+    differences : dict of point id -> (dX, dY, dZ)
+        DLT minus collinearity, mm.
+    tolerance : float
+        Largest distance (mm) counted as correct (default 0.001 mm).
+
+    Returns
+    -------
+    ExerciseReport
+
+    Examples
+    --------
+    >>> check_dlt_vs_collinearity({}).attempted
+    False
+    """
+    title = "exercise 5.2b (DLT - collinearity)"
+    answers = answer_dict(differences, str_keys=True)
+    if answers is None:
+        return ExerciseReport(title, same_status(EXERCISE_POINTS, "invalid", "must be a dict {point id: (dX, dY, dZ)}"))
+    project = load_lecture5()
+    photos = [project.photos["1"], project.photos["2"]]
+    xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in EXERCISE_POINTS])
+    col = collinearity_intersection(photos, xy, history=False).ground
+    ref = (_dlt(photos, xy).ground - col) * 1000
+    hints = (
+        ("DLT - collinearity, not collinearity - DLT", -ref, tolerance),
+        ("the differences are asked in mm, not m", ref / 1000, tolerance / 1000),
+        (
+            "the differences are asked in mm: the ground coordinates are in m, multiply by 1000 once",
+            ref * 1000,
+            tolerance * 1000,
+        ),
+    )
+    items = []
+    for k, pid in enumerate(EXERCISE_POINTS):
+        if answers.get(pid) is None:
+            items.append(missing(pid))
+            continue
+        a = as_vector(answers[pid], 3)
+        if a is None:
+            items.append(item_feedback(pid, "invalid", np.nan, "the answer must be three finite numbers, mm"))
+            continue
+        d = float(np.linalg.norm(a - ref[k]))
+        if d <= tolerance:
+            items.append(item_feedback(pid, "correct", d, f"correct (within {tolerance:g} mm)"))
+            continue
+        hint = next((h for h, v, tol in hints if np.linalg.norm(a - v[k]) <= tol), None)
+        items.append(wrong_feedback(pid, d, "mm", hint, "compare with exercises 5.1 and 5.2"))
+    return ExerciseReport(title, items, unknown=unknown_keys(answers, EXERCISE_POINTS))

@@ -8,12 +8,20 @@ The typical mistakes themselves are in :mod:`~photolib.workbook.exercises.mistak
 
 from __future__ import annotations
 
+import os
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = [
+    "FEEDBACK_MODES",
+    "feedback_mode",
+    "set_feedback_mode",
+    "unknown_keys",
+    "without_distance",
+    "MODE_VARIABLE",
     "PointFeedback",
     "ExerciseReport",
     "ItemizedReport",
@@ -33,6 +41,59 @@ __all__ = [
 
 #: The message of an entry without an answer.
 NOT_ATTEMPTED = "not attempted"
+
+#: "self-study" says how far off a wrong answer is; "graded" says only right / wrong / which step (no oracle).
+FEEDBACK_MODES = ("self-study", "graded")
+
+#: The environment variable that chooses the mode (the grading command sets it to "graded").
+MODE_VARIABLE = "PHOTOLIB_FEEDBACK"
+
+_mode: list[str] = []
+
+
+def set_feedback_mode(mode: str | None) -> None:
+    """Choose the feedback of every check: "self-study", "graded", or None (from ``$PHOTOLIB_FEEDBACK``)."""
+    if mode is not None and mode not in FEEDBACK_MODES:
+        raise ValueError(f"mode must be one of {FEEDBACK_MODES}, not {mode!r}")
+    _mode[:] = [] if mode is None else [mode]
+
+
+def feedback_mode() -> str:
+    """The feedback mode in force: set by :func:`set_feedback_mode`, else ``$PHOTOLIB_FEEDBACK``, else "self-study".
+
+    Examples
+    --------
+    >>> set_feedback_mode("graded"); feedback_mode()
+    'graded'
+    >>> set_feedback_mode(None)
+    """
+    if _mode:
+        return _mode[0]
+    env = os.environ.get(MODE_VARIABLE, "self-study")
+    return env if env in FEEDBACK_MODES else "graded"
+
+
+_OFF_BY = re.compile(r"off by (up to )?[-+0-9.e]+ ?\S*( \(most in [^)]*\))?( -- )?")
+
+
+def without_distance(entry: PointFeedback) -> PointFeedback:
+    """The entry as the graded mode shows it: "wrong", the hint, no distance."""
+    if entry.status != "wrong":
+        return PointFeedback(entry.point, entry.status, np.nan, entry.message)
+    msg = _OFF_BY.sub("wrong -- ", entry.message).rstrip(" -")
+    return PointFeedback(entry.point, entry.status, np.nan, msg if msg.startswith("wrong") else "wrong -- " + msg)
+
+
+def unknown_keys(answers: Mapping, known: Iterable[str]) -> list[str]:
+    """The keys of ``answers`` that the exercise does not ask for (as str, in their order).
+
+    Examples
+    --------
+    >>> unknown_keys({"gsd": 1, "GSD": 2, "corners": 3}, ("corners", "gsd"))
+    ['GSD']
+    """
+    known = {str(k) for k in known}
+    return [str(k) for k in answers if str(k) not in known]
 
 
 # --------------------------------------------------------------------------- feedback objects
@@ -60,9 +121,23 @@ class ExerciseReport:
     #: What the heading counts ("3 of 7 points correct").
     noun = "points"
 
-    def __init__(self, title: str, points: list[PointFeedback]) -> None:
+    def __init__(self, title: str, points: list[PointFeedback], *, unknown: Sequence[str] = ()) -> None:
         self.title = title
-        self.points = points
+        self.mode = feedback_mode()
+        self.points = points if self.mode == "self-study" else [without_distance(p) for p in points]
+        self.unknown = list(unknown)
+
+    def score(self, points: float = 1.0) -> float:
+        """The share of correct entries times ``points`` (what an nbgrader test cell returns for partial credit)."""
+        n_ok = sum(p.status == "correct" for p in self.points)
+        return round(points * n_ok / max(len(self.points), 1), 4)
+
+    def warnings(self) -> list[str]:
+        """The report's warnings: the unknown keys (a misspelt key is not an answer)."""
+        return [
+            f"warning: {k!r} is not an answer this exercise asks for (misspelt? keys are case-sensitive)"
+            for k in self.unknown
+        ]
 
     @property
     def all_correct(self) -> bool:
@@ -92,7 +167,8 @@ class ExerciseReport:
         return f"{self.title}: {n_ok} of {len(self.points)} {self.noun} correct"
 
     def __repr__(self) -> str:
-        return "\n".join([self.headline()] + [f"  {self.label(p)}: {p.message}" for p in self.points])
+        lines = [self.headline()] + [f"  {self.label(p)}: {p.message}" for p in self.points]
+        return "\n".join(lines + [f"  {w}" for w in self.warnings()])
 
 
 class ItemizedReport(ExerciseReport):
@@ -109,8 +185,15 @@ class ItemizedReport(ExerciseReport):
 
     noun = "answers"
 
-    def __init__(self, title: str, points: list[PointFeedback], labels: Mapping[str, str] | None = None) -> None:
-        super().__init__(title, points)
+    def __init__(
+        self,
+        title: str,
+        points: list[PointFeedback],
+        labels: Mapping[str, str] | None = None,
+        *,
+        unknown: Sequence[str] = (),
+    ) -> None:
+        super().__init__(title, points, unknown=unknown)
         self.labels = dict(labels or {})
 
     def label(self, entry: PointFeedback) -> str:
@@ -163,7 +246,7 @@ def as_vector(value: object, n: int) -> np.ndarray | None:
         a = np.asarray(value, dtype=float).ravel()
     except (TypeError, ValueError):
         return None
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
+    if a.size != n or not np.all(np.isfinite(a)):
         return None
     return a
 
@@ -213,11 +296,8 @@ def grade_ground_point(
     """
     if answer is None:
         return None, np.nan, missing(pid)
-    try:
-        a = np.asarray(answer, dtype=float)
-    except (TypeError, ValueError):
-        a = np.array([])
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
+    a = as_vector(answer, 3)
+    if a is None:
         return (
             None,
             np.nan,
@@ -225,7 +305,7 @@ def grade_ground_point(
         )
     d = float(np.linalg.norm(a - reference))
     if d <= tolerance:
-        return a, d, PointFeedback(pid, "correct", d, f"correct (within {tolerance * 1000:g} mm)")
+        return a, d, PointFeedback(pid, "correct", d, f"correct (within {tolerance * 100:g} cm)")
     return a, d, None
 
 

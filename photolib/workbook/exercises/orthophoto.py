@@ -217,9 +217,9 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
 def check_exercise_ortho_cell(
     answers: dict | None,
     *,
-    tolerance_ground: float = 0.001,
+    tolerance_ground: float = 0.01,
     tolerance_image: float = 0.001,
-    tolerance_pixel: float = 0.005,
+    tolerance_pixel: float = 0.01,
 ) -> ItemizedReport:
     """Self-check of notebook 07's exercise: one orthophoto cell followed to the photo.
 

@@ -155,7 +155,7 @@ def _grade_gsd(g: object, gsd: float, ph: Photo, sensor: Sensor, gsd_tolerance: 
         gsd,
         gsd_tolerance,
         invalid="the GSD must be one finite number, m",
-        correct=f"correct (within {gsd_tolerance * 1000:g} mm)",
+        correct=f"correct (within {gsd_tolerance * 100:g} cm)",
     )
     if done is not None:
         return done
@@ -175,7 +175,7 @@ def _grade_gsd(g: object, gsd: float, ph: Photo, sensor: Sensor, gsd_tolerance: 
 
 
 def check_exercise_rectify_corners(
-    answers: dict | None, *, photo: str | None = None, tolerance: float = 0.01, gsd_tolerance: float = 1e-4
+    answers: dict | None, *, photo: str | None = None, tolerance: float = 0.01, gsd_tolerance: float = 0.005
 ) -> ItemizedReport:
     """Self-check of notebook 06's exercise: the image corners on the mean-height plane and the nominal GSD.
 
@@ -200,7 +200,7 @@ def check_exercise_rectify_corners(
     tolerance : float
         Largest distance (m) counted as correct for a corner (default 1 cm).
     gsd_tolerance : float
-        Largest error (m) counted as correct for the GSD (default 0.1 mm).
+        Largest error (m) counted as correct for the GSD (default 5 mm: the GSD to the cm).
 
     Returns
     -------

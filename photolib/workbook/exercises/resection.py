@@ -47,7 +47,7 @@ RESECTION_EXERCISE_PHOTO = "2"
 RESECTION_EXERCISE_SIGMA_PX = 0.1
 
 #: Tolerances of :func:`check_exercise_resection`: largest angle difference (deg), centre distance (m).
-RESECTION_TOLERANCE = {"angle_deg": 0.001, "centre_m": 0.01}
+RESECTION_TOLERANCE = {"angle_deg": 0.01, "centre_m": 0.1}
 
 _RESECTION_SEED = 530803
 _ANGLE_KEYS = ("omega", "phi", "kappa")
@@ -141,21 +141,6 @@ def resection_exercise_data() -> ResectionExercise:
 def _measured_xy(sensor: Sensor, rc: np.ndarray) -> np.ndarray:
     """Image coordinates (N, 2), mm, of the measured pixel positions (row, col)."""
     return np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
-
-
-@functools.lru_cache(maxsize=1)
-def _resection_reference() -> tuple[np.ndarray, float]:
-    """photolib's least-squares solution of the exercise: (parameters (6,) rad/m, sigma0 mm)."""
-    ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
-    r = space_resection(
-        camera,
-        _measured_xy(sensor, rc),
-        ground,
-        ids=list(ids),
-        history=False,
-        sigma0_prior=RESECTION_EXERCISE_SIGMA_PX * sensor.pixel_size,
-    )
-    return r.parameters.copy(), float(r.sigma0)
 
 
 def _resection_variants() -> list[tuple[str, Camera, np.ndarray, np.ndarray]]:
@@ -306,10 +291,13 @@ def _wrap_deg(a: object) -> np.ndarray:
 
 
 def _grade_parts(
-    angles: np.ndarray | None, centre: np.ndarray | None, angle_tolerance: float, centre_tolerance: float
+    angles: np.ndarray | None,
+    centre: np.ndarray | None,
+    ref: np.ndarray,
+    angle_tolerance: float,
+    centre_tolerance: float,
 ) -> list[PointFeedback]:
     """The entries "angles" and "centre" of an answer against photolib's least-squares solution."""
-    ref, _ = _resection_reference()
     items = []
     if angles is None:
         items.append(missing("angles"))
@@ -358,9 +346,9 @@ def check_exercise_resection(
         ``{"omega": deg, "phi": deg, "kappa": deg, "X0": m, "Y0": m, "Z0": m}``; a Photo or a
         SpaceResection result is read in its own units.
     angle_tolerance : float
-        Largest angle difference counted as correct, deg (default 0.001).
+        Largest angle difference counted as correct, deg (default 0.01; sigma is about 0.03).
     centre_tolerance : float
-        Largest centre distance counted as correct, m (default 0.01).
+        Largest centre distance counted as correct, m (default 0.1; sigma is about 1 m).
 
     Returns
     -------
@@ -379,7 +367,11 @@ def check_exercise_resection(
         return ResectionReport(title, same_status(("angles", "centre"), "invalid", problem))
     if angles is None and centre is None:
         return ResectionReport(title, [missing("angles"), missing("centre")])
-    report = ResectionReport(title, _grade_parts(angles, centre, angle_tolerance, centre_tolerance))
+    ids, ground, rc, _, sensor, camera = _resection_exercise_tables()
+    sigma = RESECTION_EXERCISE_SIGMA_PX * sensor.pixel_size
+    xy = _measured_xy(sensor, rc)
+    ref = space_resection(camera, xy, ground, ids=list(ids), history=False, sigma0_prior=sigma).parameters
+    report = ResectionReport(title, _grade_parts(angles, centre, ref, angle_tolerance, centre_tolerance))
     if report.all_correct or angles is None or centre is None:
         return report
     report.hint = _resection_hint(angles, centre, angle_tolerance, centre_tolerance)
@@ -410,6 +402,8 @@ def _resection_hint(angles: np.ndarray, centre: np.ndarray, angle_tolerance: flo
     """The hint for a complete but wrong answer (angles deg, centre m)."""
     _, ground, rc, _, sensor, camera = _resection_exercise_tables()
     truth = load_project(data_path("scene.json")).photos[RESECTION_EXERCISE_PHOTO]
+    # a mistake is recognised more tightly than an answer is accepted (the accepted rounding is far coarser)
+    angle_tolerance, centre_tolerance = min(angle_tolerance, 0.001), min(centre_tolerance, 0.01)
     d_truth = np.abs(_wrap_deg(angles - np.array(truth.angles_deg)))
     if d_truth.max() <= angle_tolerance and np.linalg.norm(centre - truth.centre) <= centre_tolerance:
         return _RESECTION_HINTS["truth"]
