@@ -84,6 +84,10 @@ from .rectify import (  # isort: skip
 )
 from .visibility import hidden_from_camera  # isort: skip
 from .ortho import orthophoto  # isort: skip
+from .mosaic import mosaic, ortho_difference  # isort: skip
+
+# automatic tie points between real photos
+from .tiepoints import find_tie_points, intersect_tracks, write_tie_points  # isort: skip
 
 __version__ = "0.1.0"
 
@@ -176,5 +180,11 @@ __all__ = [
     "rectify_image_space",
     "rectify_object_space",
     "orthophoto",
+    "mosaic",
+    "ortho_difference",
+    # tie points
+    "find_tie_points",
+    "intersect_tracks",
+    "write_tie_points",
     "hidden_from_camera",
 ]

@@ -62,8 +62,17 @@ from .rasterfile import read_image
 #: (measured on the NGI photos: sigma0 of the tracks 0.13 px median, 0.21 px RMS of the best 95 %).
 TIE_POINT_SIGMA_PX = 0.3
 
-__all__ = ["Track", "TiePoints", "TrackIntersection", "TIE_POINT_SIGMA_PX", "build_tracks", "find_tie_points"]
-__all__ += ["tie_point_project", "write_tie_points", "intersect_tracks"]
+__all__ = [
+    "Track",
+    "TiePoints",
+    "TrackIntersection",
+    "TIE_POINT_SIGMA_PX",
+    "build_tracks",
+    "find_tie_points",
+    "tie_point_project",
+    "write_tie_points",
+    "intersect_tracks",
+]
 
 
 # ----------------------------------------------------------------------------- result classes

@@ -12,41 +12,78 @@ resect
     Space resection of one photo from ground control points; three CSV tables to stdout.
 rectify, ortho
     Object-space rectification onto a plane, orthophoto on a DEM; a GeoTIFF and its world file.
+match, mosaic
+    Automatic tie points as a project file for intersect; the orthophoto mosaic of the photos.
 
 Each command is one entry of :data:`COMMANDS` (a :class:`~photolib.cli.common.Command`: name,
-help texts, arguments, run), in its own module; what they share is in :mod:`photolib.cli.common`.
+help texts, arguments, run), in its own module; what they share is in :mod:`photolib.cli.common`
+(the error boundary), :mod:`~photolib.cli.project` (project files), :mod:`~photolib.cli.tables`
+(CSV in and out), :mod:`~photolib.cli.outputs` (checked inputs, atomic outputs) and
+:mod:`~photolib.cli.interrupts` (Ctrl-C and SIGTERM).
 
 Exit status: 0 when every point was computed, 1 when some points failed (each one is
 reported on stderr with the reason; the others are still printed), 2 when the input
-cannot be used at all (a one- or two-line message on stderr, never a traceback).
+cannot be used at all (a one- or two-line message on stderr, never a traceback), 130 and
+143 when interrupted by SIGINT (Ctrl-C) and SIGTERM (unfinished outputs removed).
 
 >>> sorted(COMMANDS)
-['intersect', 'monoplot', 'ortho', 'rectify', 'resect']
+['intersect', 'match', 'monoplot', 'mosaic', 'ortho', 'rectify', 'resect']
+>>> build_parser().parse_args(["ortho", "p.json", "--photo", "1", "--image", "i.png", "--dem", "d.tif",
+...                            "--out", "o.tif", "--bounds", "-1e2", "-.5", "1000", "1E3"]).bounds
+[-100.0, -0.5, 1000.0, 1000.0]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
+import re
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 from typing import TextIO
 
-from . import intersect, monoplot, raster, resect
+from . import intersect, match, monoplot, mosaic, raster, resect
 from .common import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE, Command, run_command
+from .interrupts import Interrupted, handling_interrupts
 
-__all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_FAILED", "EXIT_UNUSABLE"]
+__all__ = [
+    "main",
+    "build_parser",
+    "COMMANDS",
+    "EXIT_OK",
+    "EXIT_FAILED",
+    "EXIT_UNUSABLE",
+    "EXIT_SIGINT",
+    "EXIT_SIGTERM",
+]
+
+#: Exit status after SIGINT (Ctrl-C) and SIGTERM: 128 + the signal number.
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143
 
 #: The command table: every sub-command, in the order of ``--help``.
 COMMANDS: dict[str, Command] = {
-    c.name: c for c in (intersect.COMMAND, monoplot.COMMAND, resect.COMMAND, raster.RECTIFY, raster.ORTHO)
+    c.name: c
+    for c in (intersect.COMMAND, monoplot.COMMAND, resect.COMMAND, raster.RECTIFY, raster.ORTHO)
+    + (match.COMMAND, mosaic.COMMAND)
 }
+
+#: A negative number as a value (``--bounds -1e2 0 1000 1000``), exponents and leading dots included.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, reading ``-1e2`` or ``-.5`` as a number rather than as an option."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser of the command line, with a sub-parser per entry of :data:`COMMANDS`."""
-    parser = argparse.ArgumentParser(
-        prog="python -m photolib", description="Analytical photogrammetry, chapter 5: space intersection."
-    )
+    parser = _Parser(prog="python -m photolib", description="Analytical photogrammetry, chapter 5: space intersection.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for command in COMMANDS.values():
@@ -60,6 +97,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _quiet_libraries(err: TextIO) -> Iterator[None]:
+    """No tifffile log lines and no numpy RuntimeWarnings on stderr; other warnings as one plain line."""
+    log = logging.getLogger("tifffile")
+    handler, propagate = logging.NullHandler(), log.propagate
+    log.addHandler(handler)
+    log.propagate = False
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            warnings.showwarning = lambda message, *rest, **kw: print(f"warning: {message}", file=err)
+            yield
+    finally:
+        log.removeHandler(handler)
+        log.propagate = propagate
+
+
 def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
     """Run the command line; returns the exit status.
 
@@ -68,12 +122,27 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None, std
     argv : list of str, optional
         Arguments (default ``sys.argv[1:]``).
     stdout, stderr : file-like, optional
-        Streams (default the process's).
+        Streams (default the process's); argparse's usage and help go to them too.
     """
     out = stdout if stdout is not None else sys.stdout
     err = stderr if stderr is not None else sys.stderr
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as e:  # --help (0) or a usage error (2), already printed by argparse
-        return int(e.code) if e.code is not None else EXIT_OK
-    return run_command(COMMANDS[args.command], args, out, err)
+    with handling_interrupts():
+        try:
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                args = build_parser().parse_args(argv)
+        except SystemExit as e:  # --help (0) or a usage error (2), already printed by argparse
+            return int(e.code) if isinstance(e.code, int) else EXIT_OK
+        except KeyboardInterrupt as e:
+            return _interrupted(e, err)
+        try:
+            with _quiet_libraries(err):
+                return run_command(COMMANDS[args.command], args, out, err)
+        except KeyboardInterrupt as e:
+            return _interrupted(e, err)
+
+
+def _interrupted(e: KeyboardInterrupt, err: TextIO) -> int:
+    status = e.status if isinstance(e, Interrupted) else EXIT_SIGINT
+    with contextlib.suppress(Exception):
+        print(f"interrupted ({'SIGTERM' if status == EXIT_SIGTERM else 'SIGINT'})", file=err)
+    return status
