@@ -15,6 +15,7 @@ releases the GIL inside its loops, so two cores are used without copying data to
 from __future__ import annotations
 
 import os
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
@@ -33,30 +34,47 @@ def block_starts(n: int, block: int) -> range:
 
 
 def block_map(work: Callable[[int], T], starts: Iterable[int], *, threads: int = THREADS) -> list[T]:
-    """``[work(s) for s in starts]``, computed on up to ``threads`` threads, results in order."""
+    """``[work(s) for s in starts]``, computed on up to ``threads`` threads, results in order.
+
+    An exception in a block, or a ``KeyboardInterrupt`` in the calling thread, cancels the blocks
+    not yet started and is raised at once (the blocks running finish in the background).
+    """
     starts = list(starts)
     if threads <= 1 or len(starts) <= 1:
         return [work(s) for s in starts]
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        return list(pool.map(work, starts))
+    pool = ThreadPoolExecutor(max_workers=threads)
+    try:
+        results = list(pool.map(work, starts))
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return results
 
 
 def block_imap(work: Callable[[int], T], starts: Iterable[int], *, threads: int = THREADS) -> Iterator[T]:
     """Yield ``work(s)`` for each start in order, keeping at most ``threads + 1`` blocks in flight.
 
     For streaming outputs (an orthophoto written row block by row block): memory stays bounded by
-    the blocks in flight, whatever the size of the whole grid.
+    the blocks in flight, whatever the size of the whole grid.  When the consumer stops early
+    (an exception, ``KeyboardInterrupt``, or closing the generator), the blocks not yet started
+    are cancelled and the generator returns without waiting for the running ones.
     """
     starts = list(starts)
     if threads <= 1 or len(starts) <= 1:
         for s in starts:
             yield work(s)
         return
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        pending = []
+    pool = ThreadPoolExecutor(max_workers=threads)
+    pending: deque = deque()
+    try:
         for s in starts:
             pending.append(pool.submit(work, s))
             if len(pending) > threads:
-                yield pending.pop(0).result()
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+    finally:
         for f in pending:
-            yield f.result()
+            f.cancel()
+        pool.shutdown(wait=not pending, cancel_futures=True)

@@ -54,6 +54,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._checks import choice, epsg_code, number
+from .crs import CRS
 from .errors import DemError, InputError, OutsideDemError
 from .grid import Bounds, Georeference, grid_numbers
 from .kernels import (
@@ -98,6 +99,10 @@ class DEM:
     epsg : int or None, optional
         EPSG code of the projected coordinate system, if known (written to and
         read from GeoTIFF files). None for a local ground system.
+    crs : CRS or str, optional
+        The projected CRS (:class:`photolib.crs.CRS`, or text for
+        :func:`photolib.crs.parse_crs`), e.g. a user-defined transverse Mercator
+        read from a GeoTIFF; with an EPSG code, ``epsg`` is that code.
 
     Raises
     ------
@@ -145,6 +150,7 @@ class DEM:
     cell_size: float
     nodata: float = -9999.0
     epsg: int | None = None
+    crs: CRS | None = None
     georef: Georeference = field(init=False)
 
     def __post_init__(self) -> None:
@@ -157,7 +163,10 @@ class DEM:
         object.__setattr__(self, "epsg", epsg_code(self.epsg, "DEM epsg"))
         heights = self._checked_heights()
         object.__setattr__(self, "heights", heights)
-        object.__setattr__(self, "georef", Georeference(x, y, cell, heights.shape, self.epsg))
+        georef = Georeference(x, y, cell, heights.shape, self.epsg, self.crs)
+        object.__setattr__(self, "georef", georef)
+        object.__setattr__(self, "epsg", georef.epsg)
+        object.__setattr__(self, "crs", georef.crs)
 
     def _checked_heights(self) -> np.ndarray:
         """The heights as a read-only float64 copy, NaN for no data."""
@@ -189,6 +198,7 @@ class DEM:
         shape: tuple[int, int],
         nodata: float = -9999.0,
         epsg: int | None = None,
+        crs: CRS | str | None = None,
     ) -> DEM:
         """Build a DEM by evaluating ``Z = func(X, Y)`` at the cell centres.
 
@@ -197,7 +207,7 @@ class DEM:
         func : callable
             Vectorised function of ground coordinate arrays X, Y (m), each of
             shape (ny, nx), returning heights (m) of the same shape.
-        x_origin, y_origin, cell_size, nodata, epsg
+        x_origin, y_origin, cell_size, nodata, epsg, crs
             As for :class:`DEM`.
         shape : tuple of int
             Grid size ``(ny, nx)``.
@@ -216,7 +226,8 @@ class DEM:
         """
         grid = Georeference(*grid_numbers(x_origin, y_origin, cell_size, what="DEM"), shape)
         X, Y = np.meshgrid(*grid.cell_centres())
-        return cls(np.asarray(func(X, Y), dtype=np.float64), grid.x_origin, grid.y_origin, grid.cell_size, nodata, epsg)
+        heights = np.asarray(func(X, Y), dtype=np.float64)
+        return cls(heights, grid.x_origin, grid.y_origin, grid.cell_size, nodata, epsg, crs)
 
     # ------------------------------------------------------------------ #
     # Descriptive properties

@@ -30,16 +30,25 @@ from pathlib import Path
 import numpy as np
 
 from ._checks import choice, epsg_code
+from .atomic import atomic_outputs
 from .dem import DEM
 from .errors import DemError, DemFileNotFoundError, InputError, RasterFormatError
+from .geotiff import gdal_scale_offset, georeference_from_tags, geotiff_tags, height_factor
 from .grid import Georeference
-from .rasterfile import georeference_from_tags, geotiff_tags, read_tiff
+from .raster import check_memory
+from .rasterfile import quiet_decoding, read_tiff
 
 __all__ = ["read_dem", "read_esri_ascii", "write_esri_ascii", "read_geotiff_dem", "write_geotiff_dem"]
 
 PathLike = str | os.PathLike
 
 _TAG_SAMPLES_PER_PIXEL = 277
+
+#: Bytes per cell a DEM reader needs beyond the file's samples: the float64 heights and the DEM's copy.
+_DEM_BYTES_PER_CELL = 16
+
+#: What to do about a DEM too large for memory.
+_DEM_HINT = "cut the DEM to the area of the photos (e.g. gdal_translate -projwin) or resample it coarser"
 
 #: The no-data value of a file that does not give one.
 DEFAULT_NODATA = -9999.0
@@ -54,6 +63,22 @@ def _existing_file(path: PathLike) -> Path:
     return path
 
 
+#: No terrain height in metres is this far from the datum: a larger one is a damaged file or an undeclared no-data value.
+MAX_ABS_HEIGHT = 1e6
+
+
+def _check_plausible(path: Path, heights: np.ndarray, nodata: float) -> None:
+    with np.errstate(invalid="ignore"):
+        far = np.abs(heights) > MAX_ABS_HEIGHT
+        far &= heights != nodata
+    if far.any():
+        value = float(heights[far].flat[0])
+        raise RasterFormatError(
+            f"'{path}': a height of {value:.6g} m is no terrain height: a damaged file, or a no-data value the "
+            f"file does not declare (declare it, e.g. gdal_edit.py -a_nodata {value:.9g})"
+        )
+
+
 def _make_dem(
     path: Path,
     heights: np.ndarray,
@@ -61,10 +86,13 @@ def _make_dem(
     y_origin: float,
     cell_size: float,
     nodata: float,
-    epsg: int | None = None,
+    georef: Georeference | None = None,
 ) -> DEM:
+    crs = None if georef is None else georef.crs
+    _check_plausible(path, heights, nodata)
     try:
-        return DEM(heights, x_origin, y_origin, cell_size, nodata, epsg)
+        with np.errstate(all="ignore"):
+            return DEM(heights, x_origin, y_origin, cell_size, nodata, crs=crs)
     except (DemError, InputError) as error:
         raise RasterFormatError(f"'{path}': {error}") from error
 
@@ -143,10 +171,14 @@ def read_esri_ascii(path: PathLike) -> DEM:
         The message names the file and the offending line.
     """
     path = _existing_file(path)
+    # the text, its lines and tokens take about ten times the file's size while parsed
+    check_memory(path.stat().st_size * 10, f"DEM '{path}'", hint=_DEM_HINT)
     try:
         lines = path.read_text(encoding="ascii").splitlines()
     except UnicodeDecodeError as error:
         raise _fault(path, f"not an ESRI ASCII grid: non-ASCII byte at offset {error.start}") from None
+    except OSError as error:
+        raise _fault(path, f"cannot be read: {error.strerror or error}") from None
     header, data_start = _ascii_header(lines, path)
     nrows, ncols, x_origin, y_origin, cellsize, nodata = _ascii_grid(header, path)
     values = _ascii_heights(lines, data_start, nrows, ncols, path)
@@ -254,7 +286,7 @@ def write_esri_ascii(dem: DEM, path: PathLike, *, fmt: str = "%.3f", header: str
     ----------
     dem : DEM
     path : str or os.PathLike
-        Output file (overwritten).
+        Output file, replaced atomically (written beside it, then moved into place).
     fmt : str, optional
         printf-style format of the heights, default ``"%.3f"`` (1 mm). No-data
         cells are written as ``repr(dem.nodata)``, the same text as the
@@ -282,7 +314,8 @@ def write_esri_ascii(dem: DEM, path: PathLike, *, fmt: str = "%.3f", header: str
     missing = np.isnan(dem.heights)
     text = np.where(missing, nodata_text, np.char.mod(fmt, np.where(missing, 0.0, dem.heights)))
     lines += [" ".join(row) for row in text.tolist()]
-    Path(path).write_text("\n".join(lines) + "\n", encoding="ascii", newline="\n")
+    with atomic_outputs(path) as (tmp,):
+        tmp.write_text("\n".join(lines) + "\n", encoding="ascii", newline="\n")
 
 
 # --------------------------------------------------------------------------- #
@@ -290,89 +323,129 @@ def write_esri_ascii(dem: DEM, path: PathLike, *, fmt: str = "%.3f", header: str
 # --------------------------------------------------------------------------- #
 
 
-def read_geotiff_dem(path: PathLike) -> DEM:
-    """Read a single-band GeoTIFF DEM.
+def read_geotiff_dem(path: PathLike, *, max_bytes: int | None = None) -> DEM:
+    """Read a single-band GeoTIFF DEM, as GDAL and other tools write them.
 
     The georeference comes from ModelPixelScaleTag + ModelTiepointTag (one
     tiepoint, at any raster position) or from an axis-aligned
     ModelTransformationTag. GTRasterTypeGeoKey selects the pixel
     registration: PixelIsArea (the default) puts raster position (i, j) at
     the upper-left *corner* of pixel (i, j); PixelIsPoint puts it at the pixel
-    *centre* (:func:`photolib.rasterfile.georeference_from_tags`). The GDAL_NODATA
+    *centre*, half a cell further north-west
+    (:func:`photolib.geotiff.georeference_from_tags`). The GDAL_NODATA
     tag, if present, gives the no-data value; NaN pixels are no data as well.
-    ProjectedCSTypeGeoKey becomes ``DEM.epsg``. Only the first image of a
-    multi-image file is read.
+    The projected CRS (an EPSG code, or a user-defined transverse Mercator)
+    becomes ``DEM.crs`` (and an EPSG code ``DEM.epsg``).  Heights: GDAL's scale and
+    offset (GDAL_METADATA) are applied; a VerticalUnitsGeoKey in feet, US survey
+    feet or another known unit is converted to metres; absent or 32767
+    (user-defined: what GDAL writes for a compound CRS such as "EGM2008 height")
+    means metres (:func:`photolib.geotiff.height_factor`).  Only the first image
+    of a multi-image file is read; any compression, strips or tiles.
 
     Parameters
     ----------
     path : str or os.PathLike
         The ``.tif``/``.tiff`` file.
+    max_bytes : int, optional
+        Memory budget (:func:`photolib.raster.check_memory`), checked from the header
+        before anything is decoded: the file's samples plus 16 bytes per cell.
 
     Returns
     -------
     DEM
-        float64 heights, whatever the sample type of the file.
+        float64 heights in metres, whatever the sample type and unit of the file.
 
     Raises
     ------
     DemFileNotFoundError
         If there is no file at `path`.
     RasterFormatError
-        If the file is not a TIFF, has more than one band or a non-numeric
-        sample type, lacks the georeference tags, is rotated or sheared
+        If the file is not a readable TIFF (truncated, damaged), has more than one band or a
+        non-numeric sample type, lacks the georeference tags, is rotated or sheared
         (ModelTransformationTag with off-diagonal terms), has several
         tiepoints, non-square or south-up pixels, geographic (degree)
-        coordinates or non-metre units, or an unreadable GDAL_NODATA value.
+        coordinates or non-metre horizontal units, an unknown vertical unit, or an
+        unreadable GDAL_NODATA value.
+    MemoryBudgetError
+        The DEM would not fit into memory.
     """
     path = _existing_file(path)
-    tags, data = read_tiff(path, f"'{path}'", error=RasterFormatError)
-    samples = int(tags.get(_TAG_SAMPLES_PER_PIXEL, 1))
+    tags, data = read_tiff(
+        path,
+        f"DEM '{path}'",
+        max_bytes=max_bytes,
+        hint=_DEM_HINT,
+        error=RasterFormatError,
+        extra_bytes_per_pixel=_DEM_BYTES_PER_CELL,
+    )
+    samples = tags.get(_TAG_SAMPLES_PER_PIXEL, 1)
     if samples != 1 or data.ndim != 2:
         raise RasterFormatError(f"'{path}': a DEM GeoTIFF must have one band, this one has {samples}")
     if data.dtype.kind not in "fiu":
         raise RasterFormatError(f"'{path}': unsupported sample type {data.dtype} (need integers or floats)")
     georef, nodata = georeference_from_tags(tags, data.shape, path, vertical_units=True)
+    heights = _heights_in_metres(tags, data, nodata, path)
     nodata = nodata if nodata is not None and math.isfinite(nodata) else DEFAULT_NODATA
     g = georef
-    return _make_dem(path, data.astype(np.float64), g.x_origin, g.y_origin, g.cell_size, nodata, g.epsg)
+    return _make_dem(path, heights, g.x_origin, g.y_origin, g.cell_size, nodata, g)
+
+
+def _heights_in_metres(tags: dict, data: np.ndarray, nodata: float | None, path: Path) -> np.ndarray:
+    """float64 heights in metres: GDAL's scale and offset, then the vertical unit; no-data cells NaN."""
+    scale, offset = gdal_scale_offset(tags, path)
+    factor = height_factor(tags, path)
+    with quiet_decoding():
+        heights = data.astype(np.float64)
+        if (scale, offset, factor) == (1.0, 0.0, 1.0):
+            return heights
+        if nodata is not None:
+            heights[data == nodata] = np.nan
+        heights = (heights * scale + offset) * factor
+    return heights
 
 
 def write_geotiff_dem(dem: DEM, path: PathLike, crs_epsg: int | None = None, *, dtype: str = "float64") -> None:
-    """Write a DEM as a single-band GeoTIFF (PixelIsArea, uncompressed).
+    """Write a DEM as a single-band GeoTIFF (PixelIsArea, uncompressed), atomically.
 
     Parameters
     ----------
     dem : DEM
     path : str or os.PathLike
-        Output file (overwritten).
+        The GeoTIFF, written to a temporary file beside it and moved into place when complete.
     crs_epsg : int, optional
         EPSG code of the projected CRS, written as ProjectedCSTypeGeoKey.
-        Default: ``dem.epsg`` (none for a local ground system).
+        Default: ``dem.crs`` (an EPSG code, or a user-defined transverse Mercator written
+        with its parameters; none for a local ground system).
     dtype : {"float64", "float32"}, optional
         Sample type. float64 (default) stores the heights exactly.
 
     Notes
     -----
-    Tags written (by :func:`photolib.rasterfile.geotiff_tags`): ModelPixelScaleTag (33550) =
+    Tags written (by :func:`photolib.geotiff.geotiff_tags`): ModelPixelScaleTag (33550) =
     (cell_size, cell_size, 0); ModelTiepointTag (33922) tying raster (0, 0) to the
     upper-left corner of the grid; GeoKeyDirectoryTag (34735) with GTModelTypeGeoKey =
-    projected, GTRasterTypeGeoKey = RasterPixelIsArea, ProjLinearUnitsGeoKey = metre and,
-    with an EPSG code, ProjectedCSTypeGeoKey; GDAL_NODATA (42113) as ASCII text. No-data cells
+    projected, GTRasterTypeGeoKey = RasterPixelIsArea, ProjLinearUnitsGeoKey = metre and
+    the CRS's keys; GDAL_NODATA (42113) as ASCII text. No-data cells
     hold the nodata value (as stored in `dtype`). The output is byte-for-byte
     reproducible (no time stamp).
     """
     import tifffile
 
     dtype = choice(dtype, "dtype", ("float32", "float64"))
-    epsg = dem.epsg if crs_epsg is None else epsg_code(crs_epsg, "crs_epsg")
-    nodata = float(np.dtype(dtype).type(dem.nodata))
-    data = np.where(np.isnan(dem.heights), nodata, dem.heights).astype(dtype)
-    georef = Georeference(dem.x_origin, dem.y_origin, dem.cell_size, dem.shape, epsg)
-    tifffile.imwrite(
-        Path(path),
-        data,
-        photometric="minisblack",
-        metadata=None,
-        software="photolib",
-        extratags=geotiff_tags(georef, nodata=nodata),
-    )
+    epsg = epsg_code(crs_epsg, "crs_epsg")
+    with np.errstate(over="ignore", invalid="ignore"):
+        nodata = float(np.dtype(dtype).type(dem.nodata))
+        data = np.where(np.isnan(dem.heights), nodata, dem.heights).astype(dtype)
+    if epsg is None:
+        georef = Georeference(dem.x_origin, dem.y_origin, dem.cell_size, dem.shape, crs=dem.crs)
+    else:
+        georef = Georeference(dem.x_origin, dem.y_origin, dem.cell_size, dem.shape, epsg)
+    with atomic_outputs(path) as (tmp,):
+        tifffile.imwrite(
+            tmp,
+            data,
+            photometric="minisblack",
+            metadata=None,
+            software="photolib",
+            extratags=geotiff_tags(georef, nodata=nodata),
+        )

@@ -10,7 +10,9 @@ of cell ``[row, col]`` is::
 
 Files store the same grid in their own conventions (GeoTIFF ties the upper-left *corner*,
 a world file the upper-left *centre*, an ESRI ASCII grid the lower-left corner or centre):
-see :mod:`photolib.rasterfile` and :mod:`photolib.demfile`.
+see :mod:`photolib.rasterfile` and :mod:`photolib.demfile`.  The grid's projected CRS
+(:class:`photolib.crs.CRS`: an EPSG code or a user-defined transverse Mercator) goes with it
+into GeoTIFF outputs (:mod:`photolib.geotiff`).
 
 Examples
 --------
@@ -25,15 +27,16 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
 from ._checks import epsg_code, number
+from .crs import CRS, parse_crs
 from .errors import InputError
 
-__all__ = ["Georeference", "Bounds", "grid_numbers", "check_bounds", "epsg_from_crs"]
+__all__ = ["Georeference", "Bounds", "grid_numbers", "check_bounds", "epsg_from_crs", "crs_and_epsg"]
 
 #: A ground area (xmin, ymin, xmax, ymax), m.
 Bounds = tuple[float, float, float, float]
@@ -77,7 +80,11 @@ class Georeference:
     shape : tuple of int
         (rows, cols).
     epsg : int or None
-        EPSG code of the projected ground system, None for a local system.
+        EPSG code of the projected ground system, None for a local system (or a CRS without
+        an EPSG code).
+    crs : CRS or str, optional
+        The projected CRS (:func:`photolib.crs.parse_crs` text: ``"EPSG:n"``, PROJ or WKT); given
+        an ``epsg``, ``CRS.from_epsg(epsg)``.  ``epsg`` is the CRS's EPSG code.  Not in the repr.
 
     Examples
     --------
@@ -93,6 +100,7 @@ class Georeference:
     cell_size: float
     shape: tuple
     epsg: int | None = None
+    crs: CRS | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         x, y, cell = grid_numbers(self.x_origin, self.y_origin, self.cell_size, what="georeference")
@@ -105,7 +113,9 @@ class Georeference:
         if rows < 1 or cols < 1:
             raise InputError(f"a raster needs at least one row and one column, got shape {self.shape!r}")
         object.__setattr__(self, "shape", (rows, cols))
-        object.__setattr__(self, "epsg", epsg_code(self.epsg, "epsg"))
+        epsg, crs = crs_and_epsg(self.crs, self.epsg)
+        object.__setattr__(self, "epsg", epsg)
+        object.__setattr__(self, "crs", crs)
 
     @classmethod
     def from_bounds(
@@ -118,6 +128,7 @@ class Georeference:
         *,
         snap: bool = True,
         epsg: int | None = None,
+        crs: CRS | str | None = None,
     ) -> Georeference:
         """The grid of ``cell_size`` cells that covers a rectangle.
 
@@ -132,6 +143,8 @@ class Georeference:
             the same cell size line up); otherwise start at (xmin, ymax) and widen
             only the right and bottom edges.
         epsg : int, optional
+        crs : CRS or str, optional
+            As for the class.
 
         Examples
         --------
@@ -154,7 +167,7 @@ class Georeference:
             left, top = xmin, ymax
         cols = max(1, math.ceil((xmax - left) / cell - eps))
         rows = max(1, math.ceil((top - ymin) / cell - eps))
-        return cls(left + cell / 2, top - cell / 2, cell, (rows, cols), epsg)
+        return cls(left + cell / 2, top - cell / 2, cell, (rows, cols), epsg, crs)
 
     @property
     def bounds(self) -> Bounds:
@@ -225,11 +238,33 @@ class Georeference:
             self.cell_size,
             (stop - start, self.shape[1]),
             self.epsg,
+            self.crs,
         )
+
+
+def crs_and_epsg(crs: object, epsg: object) -> tuple[int | None, CRS | None]:
+    """The EPSG code and :class:`~photolib.crs.CRS` of a grid given either or both (they must agree).
+
+    Examples
+    --------
+    >>> crs_and_epsg(None, 32639)[1].to_proj()
+    '+proj=utm +zone=39 +datum=WGS84 +units=m'
+    >>> crs_and_epsg("+proj=utm +zone=39 +datum=WGS84", None)[0]
+    32639
+    """
+    code = epsg_code(epsg, "epsg")
+    parsed = parse_crs(crs)
+    if parsed is None:
+        return code, (None if code is None else CRS.from_epsg(code))
+    if code is not None and parsed.epsg != code:
+        raise InputError(f"epsg {code} and crs {str(parsed)!r} disagree")
+    return parsed.epsg, parsed
 
 
 def epsg_from_crs(crs: str | None) -> int | None:
     """EPSG code of a CRS string such as ``"EPSG:32639"`` (None for None).
+
+    For PROJ strings and WKT as well, use :func:`photolib.crs.parse_crs`.
 
     Raises
     ------

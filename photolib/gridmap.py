@@ -29,6 +29,7 @@ Examples
 
 from __future__ import annotations
 
+import contextvars
 import os
 import queue
 import threading
@@ -40,6 +41,7 @@ import numpy.typing as npt
 
 from ._blocks import block_imap, block_starts
 from ._checks import instance_of
+from .atomic import transaction
 from .collinearity import collinearity_offsets, depth
 from .dem import DEM
 from .errors import InputError
@@ -368,6 +370,69 @@ def _into_memory(
     return image, codes
 
 
+class _MaskWriter:
+    """Writes the cell codes into a GeoTIFF on a thread of its own, fed block by block by the main write.
+
+    The queue between the two is bounded; every wait has a timeout, so that neither side can hang
+    when the other stops: if the main write fails or is interrupted (``KeyboardInterrupt``),
+    :meth:`finish` cancels the mask write (its temporary file is removed) and joins the thread;
+    if the mask write fails, the next :meth:`put` raises its error in the main thread.
+    """
+
+    _POLL = 0.1  # seconds between checks of the other side
+
+    def __init__(self, path: str | os.PathLike, georef: Georeference) -> None:
+        self.queue: queue.Queue = queue.Queue(maxsize=4)
+        self.cancelled = threading.Event()
+        self.done = threading.Event()
+        self.error: BaseException | None = None
+        run = contextvars.copy_context().run  # the thread takes part in the caller's transaction
+        self.thread = threading.Thread(target=run, args=(self._run, path, georef), daemon=True, name="photolib-mask")
+        self.thread.start()
+
+    def _run(self, path: str | os.PathLike, georef: Georeference) -> None:
+        try:
+            write_geotiff(path, self._codes(), georef, dtype=np.uint8, bands=1)
+        except BaseException as e:  # handed to the main thread
+            self.error = e
+        finally:
+            self.done.set()
+
+    def _codes(self) -> Iterator[np.ndarray]:
+        while True:
+            try:
+                c = self.queue.get(timeout=self._POLL)
+            except queue.Empty:
+                c = False
+            if self.cancelled.is_set():
+                raise InputError("the mask write was cancelled because the main write stopped")
+            if c is None:
+                return
+            if c is not False:
+                yield c
+
+    def put(self, codes: np.ndarray | None) -> None:
+        """Hand a block of codes (None: the end) to the writer; raise its error if it failed."""
+        while not self.done.is_set():
+            try:
+                self.queue.put(codes, timeout=self._POLL)
+                return
+            except queue.Full:
+                continue
+        if self.error is not None and codes is not None:
+            raise self.error
+
+    def finish(self, ok: bool) -> None:
+        """End the mask write (cancel it unless ``ok``), wait for the thread, raise its error after a good run."""
+        if not ok:
+            self.cancelled.set()
+        self.put(None)
+        while self.thread.is_alive():
+            self.thread.join(self._POLL)
+        if ok and self.error is not None:
+            raise self.error
+
+
 def _into_files(
     mapper: GridMapper,
     blocks: Iterator,
@@ -375,47 +440,36 @@ def _into_files(
     out: str | os.PathLike,
     mask_out: str | os.PathLike | None,
 ) -> Path:
-    """Stream the values into ``out`` and, on a second thread, the codes into ``mask_out``."""
-    mask_queue = queue.Queue(maxsize=4) if mask_out is not None else None
-    mask_error = []
+    """Stream the values into ``out`` and, on a second thread, the codes into ``mask_out``.
 
-    def values():
-        try:
-            for _, v, c in blocks:
-                counts[:] += np.bincount(c.ravel(), minlength=len(CODES))
-                if mask_queue is not None:
-                    mask_queue.put(c)
-                yield mapper.output(v)
-        finally:
-            if mask_queue is not None:
-                mask_queue.put(None)
+    Both files (with their world files) are committed together in one
+    :func:`photolib.atomic.transaction`: when either write fails, or the run is interrupted,
+    neither leaves a file behind, the earlier files stay, and the other write stops promptly.
+    """
+    with transaction():
+        mask = _MaskWriter(mask_out, mapper.georef) if mask_out is not None else None
+        return _write_values(mapper, blocks, counts, out, mask)
 
-    def masks():
-        while True:
-            c = mask_queue.get()
-            if c is None:
-                return
-            yield c
 
-    def write_mask():
-        try:
-            write_geotiff(mask_out, masks(), mapper.georef, dtype=np.uint8, bands=1)
-        except Exception as e:  # reported after the main write
-            mask_error.append(e)
-            while mask_queue.get() is not None:
-                pass
+def _write_values(
+    mapper: GridMapper, blocks: Iterator, counts: np.ndarray, out: str | os.PathLike, mask: _MaskWriter | None
+) -> Path:
+    """The main write of :func:`_into_files`, feeding the mask writer; it is finished (or cancelled) at the end."""
 
-    writer = None
-    if mask_queue is not None:
-        writer = threading.Thread(target=write_mask, daemon=True)
-        writer.start()
+    def values() -> Iterator[np.ndarray]:
+        for _, v, c in blocks:
+            counts[:] += np.bincount(c.ravel(), minlength=len(CODES))
+            if mask is not None:
+                mask.put(c)
+            yield mapper.output(v)
+
+    ok = False
     try:
         path = write_geotiff(
             out, values(), mapper.georef, nodata=mapper.nodata, dtype=mapper.src.dtype, bands=mapper.src.shape[2]
         )
+        ok = True
     finally:
-        if writer is not None:
-            writer.join()
-    if mask_error:
-        raise mask_error[0]
+        if mask is not None:
+            mask.finish(ok)
     return path

@@ -1,7 +1,8 @@
 """Raster files: images, GeoTIFFs with their georeference, and ESRI world files.
 
 Images (photos) are read and written by :func:`read_image` and :func:`write_image`:
-tifffile for TIFF, scikit-image (imageio) for PNG/JPEG.
+tifffile (with imagecodecs: JPEG, LZW, Deflate, PackBits, ...; strips or tiles; grey, RGB
+or YCbCr; 8 or 16 bit; interleaved or planar) for TIFF, scikit-image (imageio) for PNG/JPEG.
 
 A raster on the ground (rectified photo, orthophoto, texture) has a
 :class:`~photolib.grid.Georeference`: ``(x_origin, y_origin)`` is the ground position of
@@ -9,27 +10,40 @@ the *centre* of the upper-left cell.  GeoTIFF (:func:`write_geotiff`,
 :func:`read_geotiff`) stores it as ModelPixelScaleTag + ModelTiepointTag with
 GTRasterTypeGeoKey = PixelIsArea, i.e. the tiepoint ties raster position (0, 0) -- the
 upper-left *corner* of the upper-left pixel -- to (x_origin - cell/2, y_origin + cell/2)
-(:func:`geotiff_tags`, read back by :func:`georeference_from_tags`).  The ESRI world file
-(``.tfw``) instead gives the *centre* of the upper-left pixel: its lines 5 and 6 are
+(:func:`photolib.geotiff.geotiff_tags`, read back by
+:func:`photolib.geotiff.georeference_from_tags`, which also carry the CRS).  The ESRI world
+file (``.tfw``) instead gives the *centre* of the upper-left pixel: its lines 5 and 6 are
 x_origin and y_origin themselves (:func:`world_file`).  Mixing up the two conventions
 shifts a map by half a cell; both are tested against each other.
 
 Large outputs are written block by block: :func:`write_geotiff` accepts an iterator of
 row blocks and assembles tiles on the fly, so the memory needed is one row of tiles,
-independent of the number of rows.  DEM files are :mod:`photolib.demfile`'s.
+independent of the number of rows.  Every output is atomic (:mod:`photolib.atomic`): it is
+written to a temporary file beside the target and moved into place, with its world file,
+only when complete.  DEM files are :mod:`photolib.demfile`'s.
+
+Reading (:func:`read_tiff`) checks the decoded size against the memory budget from the
+header before decoding, and turns whatever tifffile and its codecs raise for a damaged file
+into :class:`~photolib.errors.ImageFileError` (or the caller's error class) naming the file
+and what is wrong; tifffile's log messages and NumPy's warnings are kept off stderr.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import os
+import threading
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
-from .errors import ImageFileError, InputError, MemoryBudgetError, RasterFormatError
+from .atomic import atomic_outputs
+from .errors import ImageFileError, InputError, MemoryBudgetError, PhotolibError, RasterFormatError
+from .geotiff import georeference_from_tags, geotiff_tags
 from .grid import Georeference
 from .raster import IMAGE_DTYPES, GeoRaster, check_image_array, check_memory
 
@@ -37,8 +51,7 @@ __all__ = [
     "read_image",
     "write_image",
     "read_tiff",
-    "geotiff_tags",
-    "georeference_from_tags",
+    "quiet_decoding",
     "write_geotiff",
     "read_geotiff",
     "world_file",
@@ -49,55 +62,172 @@ __all__ = [
 
 PathLike = str | os.PathLike
 
-# GeoTIFF tag and GeoKey numbers (GeoTIFF 1.0 specification / OGC 19-008r4).
-_TAG_MODEL_PIXEL_SCALE = 33550
-_TAG_MODEL_TIEPOINT = 33922
-_TAG_MODEL_TRANSFORMATION = 34264
-_TAG_GEO_KEY_DIRECTORY = 34735
-_TAG_GDAL_NODATA = 42113
-_KEY_MODEL_TYPE = 1024  # GTModelTypeGeoKey: 1 projected, 2 geographic, 3 geocentric
-_KEY_RASTER_TYPE = 1025  # GTRasterTypeGeoKey: 1 PixelIsArea, 2 PixelIsPoint
-_KEY_PROJECTED_CS = 3072  # ProjectedCSTypeGeoKey: EPSG code of the projected CRS
-_KEY_PROJ_LINEAR_UNITS = 3076  # ProjLinearUnitsGeoKey: 9001 = metre
-_KEY_VERTICAL_UNITS = 4099  # VerticalUnitsGeoKey: 9001 = metre
-_MODEL_TYPE_PROJECTED = 1
-_MODEL_TYPE_GEOGRAPHIC = 2
-_RASTER_PIXEL_IS_AREA = 1
-_RASTER_PIXEL_IS_POINT = 2
-_UNIT_METRE = 9001
-_USER_DEFINED = 32767  # a GeoKey value: user-defined (EPSG codes are 1..32766)
+_PLANAR_SEPARATE = 2
+_PHOTOMETRIC_MINISWHITE, _PHOTOMETRIC_PALETTE = 0, 3
+_PHOTOMETRIC_SUPPORTED = {0: "min-is-white", 1: "min-is-black", 2: "RGB", 3: "palette", 6: "YCbCr"}
 
 
 # --------------------------------------------------------------------------- #
-# Plain images
+# Reading TIFF files
 # --------------------------------------------------------------------------- #
+
+_quiet_lock = threading.Lock()
+_quiet_depth = 0
+_quiet_propagate = True
+
+
+class _Collect(logging.Handler):
+    """Keeps tifffile's log messages (for the error message) instead of printing them."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.DEBUG)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if record.levelno >= logging.WARNING:
+            self.messages.append(record.getMessage())
+
+
+@contextmanager
+def quiet_decoding() -> Iterator[list[str]]:
+    """Keep tifffile's log records and NumPy's floating-point warnings off stderr while decoding.
+
+    NumPy's error state is set for the calling thread only; tifffile reports through its logger
+    (it does not use :mod:`warnings` for damaged files).
+
+    Yields the list that collects tifffile's warning and error messages (for error messages).
+    The ``tifffile`` logger stops propagating to the root logger for the time being (nested
+    and concurrent uses share one switch).
+    """
+    global _quiet_depth, _quiet_propagate
+    logger = logging.getLogger("tifffile")
+    handler = _Collect()
+    with _quiet_lock:
+        if _quiet_depth == 0:
+            _quiet_propagate = logger.propagate
+            logger.propagate = False
+        _quiet_depth += 1
+        logger.addHandler(handler)
+    try:
+        with np.errstate(all="ignore"):  # thread-local, unlike warnings.catch_warnings
+            yield handler.messages
+    finally:
+        with _quiet_lock:
+            logger.removeHandler(handler)
+            _quiet_depth -= 1
+            if _quiet_depth == 0:
+                logger.propagate = _quiet_propagate
+
+
+def _describe(e: BaseException, log: list[str]) -> str:
+    """``"Class: message"`` of a library's exception (``struct.error``, not ``error``), cut short, and tifffile's log."""
+    name = e.__class__.__name__
+    if name == "error":
+        name = f"{e.__class__.__module__}.error"
+    text = f"{name}: {_cut(str(e))}" if str(e) else name
+    return text + (f" (tifffile: {_cut(log[0])})" if log else "")
+
+
+def _cut(text: str, limit: int = 160) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _page_array(page: object) -> np.ndarray:
+    """The decoded pixels of a TIFF page as (rows, cols) or (rows, cols, samples)."""
+    data = page.asarray()
+    if page.planarconfig == _PLANAR_SEPARATE and page.samplesperpixel > 1 and data.ndim == 3:
+        data = np.moveaxis(data, 0, -1)
+    return data
 
 
 def read_tiff(
-    path: Path, what: str, *, max_bytes: int | None = None, hint: str = "", error: type[Exception] = ImageFileError
+    path: Path,
+    what: str,
+    *,
+    max_bytes: int | None = None,
+    hint: str = "",
+    error: type[Exception] = ImageFileError,
+    extra_bytes_per_pixel: int = 0,
 ) -> tuple[dict, np.ndarray]:
     """Tags (code -> value) and pixels of the first image of a TIFF file, the memory budget checked first.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    what : str
+        The file as the messages name it (``"image 'a.tif'"``).
+    max_bytes : int, optional
+        Memory budget (:func:`~photolib.raster.check_memory`), compared with the decoded size
+        (rows x cols x samples x bytes per sample, from the header) before decoding.
+    hint : str
+        How to need less memory, for that message.
+    error : type
+        The error class for a file that cannot be read.
+    extra_bytes_per_pixel : int
+        Further bytes per pixel the caller will need (copies, conversions), counted in the budget.
+
+    Returns
+    -------
+    tags : dict of int -> value
+    data : ndarray, shape (rows, cols) or (rows, cols, samples)
+        Planar (band-sequential) files are returned pixel-interleaved.
 
     Raises
     ------
     MemoryBudgetError
-        The pixels would not fit (see :func:`~photolib.raster.check_memory`).
+        The pixels would not fit.
     error
-        ``"<what> is not a readable TIFF file: ..."`` for anything tifffile cannot decode.
+        ``"<what> is not a readable TIFF file: ..."`` for anything tifffile or its codecs cannot
+        decode (a truncated file, a damaged header, corrupt compressed data, an unknown codec).
     """
     import tifffile
 
-    try:
-        with tifffile.TiffFile(path) as tif:
-            page = tif.pages[0]
-            tags = {tag.code: tag.value for tag in page.tags}
-            check_memory(int(np.prod(page.shape)) * page.dtype.itemsize, what, max_bytes=max_bytes, hint=hint)
-            data = page.asarray()
-    except MemoryBudgetError:
-        raise
-    except (tifffile.TiffFileError, ValueError, IndexError, KeyError, OSError, NotImplementedError) as e:
-        raise error(f"{what} is not a readable TIFF file: {e}") from None
+    with quiet_decoding() as log:
+        stage = "damaged header or image directory"
+        try:
+            with tifffile.TiffFile(path) as tif:
+                if not len(tif.pages):
+                    raise error(f"{what} is not a readable TIFF file: it holds no image")
+                page = tif.pages[0]
+                tags = {tag.code: tag.value for tag in page.tags}
+                _check_layout(page, what, error)
+                n = math.prod(page.shape)
+                check_memory(n * (page.dtype.itemsize + extra_bytes_per_pixel), what, max_bytes=max_bytes, hint=hint)
+                stage = "its pixel data cannot be decoded"
+                data = _page_array(page)
+        except PhotolibError:
+            raise
+        except MemoryError:
+            raise MemoryBudgetError(f"{what}: out of memory while decoding; {hint or 'use a smaller file'}") from None
+        except Exception as e:  # tifffile and the codecs raise anything for damaged files
+            raise error(f"{what} is not a readable TIFF file: {stage}: {_describe(e, log)}") from None
     return tags, data
+
+
+def _check_layout(page: object, what: str, error: type[Exception]) -> None:
+    """Refuse, before decoding, what cannot become a grid of numbers: no pixels, CMYK, Lab, bit-packed."""
+    if not page.shape or 0 in page.shape:
+        raise error(f"{what} is not a readable TIFF file: the image has no pixels (shape {page.shape})")
+    if page.dtype is None:
+        raise error(f"{what} is not a readable TIFF file: unsupported sample format or {page.bitspersample} bits")
+    photometric = int(page.photometric)
+    if photometric not in _PHOTOMETRIC_SUPPORTED:
+        name = getattr(page.photometric, "name", str(photometric))
+        raise error(f"{what}: photometric interpretation {name} ({photometric}) is not supported (grey or RGB only)")
+
+
+def _as_grey_or_rgb(a: np.ndarray, tags: dict) -> np.ndarray:
+    """Palette images as RGB (8 bit when the colour map fits), min-is-white inverted, alpha dropped."""
+    photometric = int(tags.get(262, 1))
+    if photometric == _PHOTOMETRIC_PALETTE and 320 in tags and a.ndim == 2 and a.dtype.kind == "u":
+        colormap = np.asarray(tags[320], dtype=np.uint16).reshape(3, -1)
+        colormap = (colormap if colormap.max() < 256 else colormap >> 8).astype(np.uint8)
+        a = colormap[:, np.minimum(a, colormap.shape[1] - 1)].transpose(1, 2, 0)
+    elif photometric == _PHOTOMETRIC_MINISWHITE and a.dtype.kind == "u" and a.ndim == 2:
+        a = np.iinfo(a.dtype).max - a
+    if a.ndim == 3 and a.shape[2] == 4:
+        a = a[..., :3]
+    return a
 
 
 def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
@@ -106,7 +236,8 @@ def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
     Parameters
     ----------
     path : str or os.PathLike
-        ``.tif``/``.tiff`` (first page), ``.png``, ``.jpg``, ...
+        ``.tif``/``.tiff`` (first page; any compression tifffile + imagecodecs decode, strips or
+        tiles, interleaved or planar; palette images become RGB), ``.png``, ``.jpg``, ...
     max_bytes : int, optional
         Memory budget for the pixel array (see :func:`~photolib.raster.check_memory`);
         checked from the file's header before decoding.
@@ -129,8 +260,18 @@ def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
     what = f"image '{path}'"
     hint = "use a smaller image or more memory"
     if path.suffix.lower() in (".tif", ".tiff"):
-        _, a = read_tiff(path, what, max_bytes=max_bytes, hint=hint)
+        tags, a = read_tiff(path, what, max_bytes=max_bytes, hint=hint)
+        a = _as_grey_or_rgb(a, tags)
     else:
+        a = _read_other(path, what, max_bytes, hint)
+        if a.ndim == 3 and a.shape[2] == 4:
+            a = a[..., :3]
+    return check_image_array(a, what)
+
+
+def _read_other(path: Path, what: str, max_bytes: int | None, hint: str) -> np.ndarray:
+    """A PNG, JPEG, ... image with scikit-image, its size checked from the header first."""
+    with quiet_decoding():
         try:
             from PIL import Image
 
@@ -140,18 +281,15 @@ def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
             check_memory(w * h * bands * 2, what, max_bytes=max_bytes, hint=hint)
             import skimage.io
 
-            a = np.asarray(skimage.io.imread(path))
-        except MemoryBudgetError:
+            return np.asarray(skimage.io.imread(path))
+        except PhotolibError:
             raise
         except Exception as e:  # PIL/imageio raise many kinds of errors for bad files
-            raise ImageFileError(f"{what} cannot be decoded: {e.__class__.__name__}: {e}") from None
-    if a.ndim == 3 and a.shape[2] == 4:
-        a = a[..., :3]
-    return check_image_array(a, what)
+            raise ImageFileError(f"{what} cannot be decoded: {_describe(e, [])}") from None
 
 
 def write_image(path: PathLike, image: npt.ArrayLike) -> None:
-    """Write a grey or RGB image without georeference (TIFF via tifffile, else scikit-image).
+    """Write a grey or RGB image without georeference (TIFF via tifffile, else scikit-image), atomically.
 
     Parameters
     ----------
@@ -161,207 +299,22 @@ def write_image(path: PathLike, image: npt.ArrayLike) -> None:
     """
     path = Path(path)
     image = check_image_array(np.asarray(image), "image to write")
-    if path.suffix.lower() in (".tif", ".tiff"):
-        import tifffile
+    with atomic_outputs(path) as (tmp,):
+        if path.suffix.lower() in (".tif", ".tiff"):
+            import tifffile
 
-        tifffile.imwrite(
-            path,
-            image,
-            photometric="rgb" if image.ndim == 3 else "minisblack",
-            compression="zlib",
-            metadata=None,
-            software="photolib",
-        )
-    else:
-        import skimage.io
-
-        skimage.io.imsave(path, image, check_contrast=False)
-
-
-# --------------------------------------------------------------------------- #
-# GeoTIFF tags
-# --------------------------------------------------------------------------- #
-
-
-def geotiff_tags(georef: Georeference, nodata: float | None = None) -> list[tuple]:
-    """The GeoTIFF tags of a north-up raster, as tifffile ``extratags``.
-
-    ModelPixelScaleTag (33550) = (cell, cell, 0); ModelTiepointTag (33922) ties raster
-    (0, 0), the upper-left corner of the upper-left pixel, to (xmin, ymax);
-    GeoKeyDirectoryTag (34735) with GTModelTypeGeoKey = projected, GTRasterTypeGeoKey =
-    PixelIsArea, ProjLinearUnitsGeoKey = metre and, with an EPSG code,
-    ProjectedCSTypeGeoKey; GDAL_NODATA (42113) as ASCII text when ``nodata`` is given.
-
-    Parameters
-    ----------
-    georef : Georeference
-    nodata : float, optional
-
-    Returns
-    -------
-    list of tuple
-        ``(code, dtype, count, value, writeonce)`` entries for :func:`tifffile.imwrite`.
-
-    Examples
-    --------
-    >>> tags = geotiff_tags(Georeference(100.5, 299.5, 1.0, (200, 300), epsg=32639), nodata=0)
-    >>> [t[0] for t in tags]
-    [33550, 33922, 34735, 42113]
-    >>> tags[1][3], tags[2][3]
-    ((0.0, 0.0, 0.0, 100.0, 300.0, 0.0), (1, 1, 0, 4, 1024, 0, 1, 1, 1025, 0, 1, 1, 3072, 0, 1, 32639, 3076, 0, 1, 9001))
-    """
-    keys = [(_KEY_MODEL_TYPE, _MODEL_TYPE_PROJECTED), (_KEY_RASTER_TYPE, _RASTER_PIXEL_IS_AREA)]
-    if georef.epsg is not None:
-        keys.append((_KEY_PROJECTED_CS, int(georef.epsg)))
-    keys.append((_KEY_PROJ_LINEAR_UNITS, _UNIT_METRE))
-    directory = [1, 1, 0, len(keys)]
-    for key, value in sorted(keys):
-        directory += [key, 0, 1, value]
-    xmin, _, _, ymax = georef.bounds
-    tags = [
-        (_TAG_MODEL_PIXEL_SCALE, "d", 3, (georef.cell_size, georef.cell_size, 0.0), True),
-        (_TAG_MODEL_TIEPOINT, "d", 6, (0.0, 0.0, 0.0, xmin, ymax, 0.0), True),
-        (_TAG_GEO_KEY_DIRECTORY, "H", len(directory), tuple(directory), True),
-    ]
-    if nodata is not None:
-        tags.append((_TAG_GDAL_NODATA, "s", 0, _nodata_text(nodata), True))
-    return tags
-
-
-def _nodata_text(nodata: float) -> str:
-    v = float(nodata)
-    if math.isnan(v):
-        return "nan"
-    return str(int(v)) if v == int(v) else repr(v)
-
-
-def georeference_from_tags(
-    tags: dict, shape: tuple, path: PathLike = "raster", *, vertical_units: bool = False
-) -> tuple[Georeference, float | None]:
-    """Georeference and nodata value of a GeoTIFF from its tags.
-
-    Accepts ModelPixelScaleTag + one ModelTiepointTag (at any raster position) or an
-    axis-aligned ModelTransformationTag.  GTRasterTypeGeoKey selects the pixel
-    registration: PixelIsArea (the default) puts raster position (i, j) at the upper-left
-    *corner* of pixel (i, j); PixelIsPoint puts it at the pixel *centre*.
-    ProjectedCSTypeGeoKey becomes the EPSG code.
-
-    Parameters
-    ----------
-    tags : dict of int -> value
-        Tag code -> value, as tifffile gives them.
-    shape : tuple
-        Shape of the raster (rows, cols, ...).
-    path : str
-        For messages.
-    vertical_units : bool
-        Also require VerticalUnitsGeoKey, if present, to be metres (for heights).
-
-    Returns
-    -------
-    georef : Georeference
-    nodata : float or None
-        The GDAL_NODATA value, if the file has one.
-
-    Raises
-    ------
-    RasterFormatError
-        Missing or malformed georeference, rotation/shear, several tiepoints, non-square
-        or south-up pixels, geographic coordinates or non-metre units, a GDAL_NODATA
-        tag that is not a number.
-    """
-    path = Path(path)
-    keys = _geo_keys(tags[_TAG_GEO_KEY_DIRECTORY], path) if _TAG_GEO_KEY_DIRECTORY in tags else {}
-    raster_type, epsg = _check_geo_keys(keys, path, vertical_units)
-    sx, sy, i, j, x_tie, y_tie = _pixel_scale_and_tiepoint(tags, path)
-    if not (sx > 0.0 and sy > 0.0):
-        raise RasterFormatError(
-            f"'{path}': pixel size ({sx!r}, {sy!r}) must be positive in X and Y (a north-up grid with row 0 north)"
-        )
-    if abs(sx - sy) > 1e-9 * sx:
-        raise RasterFormatError(f"'{path}': non-square pixels {sx!r} x {sy!r} m are not supported")
-    # Raster position of the centre of pixel (0, 0): (0.5, 0.5) for PixelIsArea, (0, 0) for PixelIsPoint.
-    centre = 0.5 if raster_type == _RASTER_PIXEL_IS_AREA else 0.0
-    georef = Georeference(x_tie + (centre - i) * sx, y_tie - (centre - j) * sy, sx, tuple(shape[:2]), epsg)
-    nodata = None
-    if _TAG_GDAL_NODATA in tags:
-        text = str(tags[_TAG_GDAL_NODATA]).strip().strip("\x00")
-        try:
-            nodata = float(text)
-        except ValueError:
-            raise RasterFormatError(f"'{path}': GDAL_NODATA tag {text!r} is not a number") from None
-    return georef, nodata
-
-
-def _geo_keys(values: Iterable, path: Path) -> dict[int, int]:
-    """Short-valued GeoKeys of a GeoKeyDirectoryTag (keys stored in other tags are skipped)."""
-    values = [int(v) for v in values]
-    if len(values) < 4 or values[0] != 1:
-        raise RasterFormatError(f"'{path}': malformed GeoKeyDirectoryTag (header {values[:4]})")
-    count = values[3]
-    if len(values) < 4 + 4 * count:
-        raise RasterFormatError(f"'{path}': GeoKeyDirectoryTag announces {count} keys but is truncated")
-    keys = {}
-    for i in range(count):
-        key, location, _, value = values[4 + 4 * i : 8 + 4 * i]
-        if location == 0:
-            keys[key] = value
-    return keys
-
-
-def _check_geo_keys(keys: dict[int, int], path: Path, vertical_units: bool) -> tuple[int, int | None]:
-    """The raster type and EPSG code of the GeoKeys; projected coordinates in metres only."""
-    if keys.get(_KEY_MODEL_TYPE, _MODEL_TYPE_PROJECTED) != _MODEL_TYPE_PROJECTED:
-        geographic = keys[_KEY_MODEL_TYPE] == _MODEL_TYPE_GEOGRAPHIC
-        kind = "geographic (longitude/latitude)" if geographic else "non-projected"
-        raise RasterFormatError(
-            f"'{path}': the grid is in {kind} coordinates (GTModelTypeGeoKey = {keys[_KEY_MODEL_TYPE]}); "
-            f"photolib needs projected coordinates in metres: reproject it first"
-        )
-    units = [(_KEY_PROJ_LINEAR_UNITS, "ProjLinearUnitsGeoKey")]
-    if vertical_units:
-        units.append((_KEY_VERTICAL_UNITS, "VerticalUnitsGeoKey"))
-    for key, name in units:
-        if keys.get(key, _UNIT_METRE) != _UNIT_METRE:
-            raise RasterFormatError(f"'{path}': {name} = {keys[key]}, but only metres (9001) are supported")
-    raster_type = keys.get(_KEY_RASTER_TYPE, _RASTER_PIXEL_IS_AREA)
-    if raster_type not in (_RASTER_PIXEL_IS_AREA, _RASTER_PIXEL_IS_POINT):
-        raise RasterFormatError(f"'{path}': unknown GTRasterTypeGeoKey value {raster_type} (1 = area, 2 = point)")
-    epsg = keys.get(_KEY_PROJECTED_CS)
-    return raster_type, (epsg if epsg is not None and 0 < epsg < _USER_DEFINED else None)
-
-
-def _pixel_scale_and_tiepoint(tags: dict, path: Path) -> tuple[float, ...]:
-    """(sx, sy, i, j, X, Y): pixel size along X and (southwards) Y, and raster position (i, j) at (X, Y)."""
-    scale, tiepoint = tags.get(_TAG_MODEL_PIXEL_SCALE), tags.get(_TAG_MODEL_TIEPOINT)
-    transformation = tags.get(_TAG_MODEL_TRANSFORMATION)
-    if transformation is not None:
-        if scale is not None or tiepoint is not None:
-            raise RasterFormatError(f"'{path}': has both ModelTransformationTag and ModelPixelScale/ModelTiepoint tags")
-        m = np.asarray(transformation, dtype=np.float64)
-        if m.size != 16:
-            raise RasterFormatError(f"'{path}': ModelTransformationTag must hold 16 values, has {m.size}")
-        m = m.reshape(4, 4)
-        if m[0, 1] != 0.0 or m[1, 0] != 0.0:
-            raise RasterFormatError(
-                f"'{path}': the grid is rotated or sheared (ModelTransformationTag off-diagonal terms "
-                f"{m[0, 1]!r}, {m[1, 0]!r}); only north-up grids are supported: resample it first (e.g. gdalwarp)"
+            tifffile.imwrite(
+                tmp,
+                image,
+                photometric="rgb" if image.ndim == 3 else "minisblack",
+                compression="zlib",
+                metadata=None,
+                software="photolib",
             )
-        return m[0, 0], -m[1, 1], 0.0, 0.0, m[0, 3], m[1, 3]
-    if scale is None or tiepoint is None:
-        raise RasterFormatError(
-            f"'{path}' has no georeference: it needs ModelPixelScaleTag (33550) and ModelTiepointTag "
-            f"(33922), or ModelTransformationTag (34264)"
-        )
-    if len(scale) < 2 or len(tiepoint) < 6 or len(tiepoint) % 6:
-        raise RasterFormatError(f"'{path}': malformed ModelPixelScaleTag {scale} or ModelTiepointTag {tiepoint}")
-    if len(tiepoint) > 6:
-        raise RasterFormatError(
-            f"'{path}': {len(tiepoint) // 6} tiepoints (a control-point georeference) are not supported; "
-            f"only one tiepoint plus a pixel scale"
-        )
-    i, j, _, x_tie, y_tie, _ = (float(v) for v in tiepoint)
-    return float(scale[0]), float(scale[1]), i, j, x_tie, y_tie
+        else:
+            import skimage.io
+
+            skimage.io.imsave(tmp, image, check_contrast=False)
 
 
 # --------------------------------------------------------------------------- #
@@ -395,10 +348,15 @@ def world_file_path(path: PathLike) -> Path:
     return path.with_suffix(suffix + "w")
 
 
+def _write_world_text(path: Path, georef: Georeference) -> None:
+    path.write_text("".join(f"{v!r}\n" for v in world_file(georef)), encoding="ascii", newline="\n")
+
+
 def write_world_file(path: PathLike, georef: Georeference) -> Path:
-    """Write the world file of a raster (the raster's path; ``.tfw`` is derived); returns its path."""
+    """Write the world file of a raster (the raster's path; ``.tfw`` is derived), atomically; returns its path."""
     wf = world_file_path(path)
-    wf.write_text("".join(f"{v!r}\n" for v in world_file(georef)), encoding="ascii", newline="\n")
+    with atomic_outputs(wf) as (tmp,):
+        _write_world_text(tmp, georef)
     return wf
 
 
@@ -479,13 +437,17 @@ def write_geotiff(
     Parameters
     ----------
     path : str or os.PathLike
-        Output file (overwritten).
+        Output file, replaced atomically: written to a temporary file beside it and moved into
+        place, with the world file, only when complete (an earlier file stays untouched if the
+        write fails or is interrupted).
     data : ndarray or iterable of ndarray
         The raster, shape (rows, cols) or (rows, cols, bands) with ``georef.shape ==
         (rows, cols)``; or an iterable of row blocks (any number of rows each, in order)
         -- then ``dtype`` and ``bands`` are required and at most one row of tiles is
         held in memory.
     georef : Georeference
+        With its CRS (``georef.crs``: an EPSG code, or a transverse Mercator written as
+        user-defined GeoKeys, :func:`photolib.geotiff.crs_geo_keys`).
     nodata : float, optional
         Written as GDAL_NODATA (the same value in every band); also fills the padding
         of the edge tiles.
@@ -520,6 +482,37 @@ def write_geotiff(
 
     path = Path(path)
     rows, cols = georef.shape
+    blocks, dtype, bands = _row_blocks(data, georef, dtype, bands, tile)
+    fill = 0 if nodata is None or (dtype.kind in "iu" and math.isnan(float(nodata))) else nodata
+    photometric = "rgb" if bands == 3 and dtype.kind == "u" else "minisblack"
+    shape = (rows, cols) + ((bands,) if bands > 1 else ())
+    kwargs = dict(compression=compression, compressionargs={"level": int(level)}) if compression else {}
+    targets = (path, world_file_path(path)) if world else (path,)
+    with atomic_outputs(*targets) as temps:
+        tifffile.imwrite(
+            temps[0],
+            _tile_stream(blocks, rows, cols, bands, dtype, (tile, tile), fill),
+            shape=shape,
+            dtype=dtype,
+            tile=(tile, tile),
+            photometric=photometric,
+            planarconfig="contig",
+            metadata=None,
+            software="photolib",
+            extratags=geotiff_tags(georef, nodata),
+            maxworkers=max(1, int(threads)),
+            **kwargs,
+        )
+        if world:
+            _write_world_text(temps[1], georef)
+    return path
+
+
+def _row_blocks(
+    data: np.ndarray | Iterable[np.ndarray], georef: Georeference, dtype: object, bands: object, tile: int
+) -> tuple[Iterable[np.ndarray], np.dtype, int]:
+    """The row blocks, sample type and band count of :func:`write_geotiff`'s input, checked."""
+    rows, cols = georef.shape
     if isinstance(data, np.ndarray):
         if data.shape[:2] != (rows, cols):
             raise InputError(f"raster of shape {data.shape} does not match the georeference's {georef.shape}")
@@ -535,27 +528,7 @@ def write_geotiff(
         raise InputError(f"unsupported sample type {dtype}")
     if tile % 16:
         raise InputError(f"tile size must be a multiple of 16 px, got {tile}")
-    fill = 0 if nodata is None or (dtype.kind in "iu" and math.isnan(float(nodata))) else nodata
-    photometric = "rgb" if bands == 3 and dtype.kind == "u" else "minisblack"
-    shape = (rows, cols) + ((bands,) if bands > 1 else ())
-    kwargs = dict(compression=compression, compressionargs={"level": int(level)}) if compression else {}
-    tifffile.imwrite(
-        path,
-        _tile_stream(blocks, rows, cols, bands, dtype, (tile, tile), fill),
-        shape=shape,
-        dtype=dtype,
-        tile=(tile, tile),
-        photometric=photometric,
-        planarconfig="contig",
-        metadata=None,
-        software="photolib",
-        extratags=geotiff_tags(georef, nodata),
-        maxworkers=max(1, int(threads)),
-        **kwargs,
-    )
-    if world:
-        write_world_file(path, georef)
-    return path
+    return blocks, dtype, bands
 
 
 def read_geotiff(path: PathLike, *, max_bytes: int | None = None) -> GeoRaster:
