@@ -8,6 +8,8 @@ Baarda's w-test), computed once by :func:`adjustment_statistics`.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -19,11 +21,13 @@ from .errors import InputError
 
 __all__ = [
     "image_observations",
-    "largest_ray_angle",
+    "largest_ray_angles",
     "observation_weights",
     "normal_equations",
     "hadamard_ratio",
     "solve_normal_equations",
+    "symmetric_3x3_cofactors",
+    "symmetric_3x3_solution",
     "solve_symmetric_3x3",
     "invert_symmetric_3x3",
     "w_critical",
@@ -104,6 +108,71 @@ def solve_normal_equations(N: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np
     return x, singular
 
 
+def symmetric_3x3_cofactors(
+    n00: np.ndarray, n01: np.ndarray, n02: np.ndarray, n11: np.ndarray, n12: np.ndarray, n22: np.ndarray
+) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+    """Cofactors, determinants and the singular mask of many symmetric 3 x 3 matrices given element by element.
+
+    The inverse of each matrix is ``c / det`` (upper triangle c00, c01, c02, c11, c12, c22). A matrix
+    counts as singular when its Hadamard ratio det / (n00 n11 n22) is below :data:`SINGULAR_RATIO`
+    (or not a number).
+
+    Returns
+    -------
+    c : tuple of 6 ndarrays, shape (M,)
+    det : ndarray, shape (M,)
+    singular : ndarray of bool, shape (M,)
+    """
+    c00 = n11 * n22 - n12 * n12
+    c01 = n02 * n12 - n01 * n22
+    c02 = n01 * n12 - n02 * n11
+    det = n00 * c00 + n01 * c01 + n02 * c02
+    c11 = n00 * n22 - n02 * n02
+    c12 = n01 * n02 - n00 * n12
+    c22 = n00 * n11 - n01 * n01
+    with np.errstate(divide="ignore", invalid="ignore"):
+        singular = ~(det / (n00 * n11 * n22) >= SINGULAR_RATIO)
+    return (c00, c01, c02, c11, c12, c22), det, singular
+
+
+def symmetric_3x3_solution(
+    n6: Sequence[np.ndarray], b3: Sequence[np.ndarray]
+) -> tuple[list[np.ndarray], tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+    """Solutions of many symmetric 3 x 3 systems (Cramer's rule), with what their inverses need.
+
+    Parameters
+    ----------
+    n6 : sequence of 6 ndarrays, shape (M,)
+        The upper triangle n00, n01, n02, n11, n12, n22 of each normal matrix.
+    b3 : sequence of 3 ndarrays, shape (M,)
+        The right-hand sides.
+
+    Returns
+    -------
+    x : list of 3 ndarrays, shape (M,)
+        The solution, component by component; NaN where ``singular``.
+    c : tuple of 6 ndarrays
+        The cofactors (:func:`symmetric_3x3_cofactors`).
+    inv_det : ndarray, shape (M,)
+        1 / det: the inverse of each matrix is ``c * inv_det``.
+    singular : ndarray of bool, shape (M,)
+    """
+    c, det, singular = symmetric_3x3_cofactors(*n6)
+    c00, c01, c02, c11, c12, c22 = c
+    b0, b1, b2 = b3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        x = [
+            (c00 * b0 + c01 * b1 + c02 * b2) * inv,
+            (c01 * b0 + c11 * b1 + c12 * b2) * inv,
+            (c02 * b0 + c12 * b1 + c22 * b2) * inv,
+        ]
+    if singular.any():
+        for xi in x:
+            xi[singular] = np.nan
+    return x, c, inv, singular
+
+
 def solve_symmetric_3x3(
     n00: np.ndarray,
     n01: np.ndarray,
@@ -137,27 +206,8 @@ def solve_symmetric_3x3(
     >>> print(x.round(6).tolist(), s.tolist())
     [[1.0, 1.0, 1.0]] [False]
     """
-    c00 = n11 * n22 - n12 * n12
-    c01 = n02 * n12 - n01 * n22
-    c02 = n01 * n12 - n02 * n11
-    det = n00 * c00 + n01 * c01 + n02 * c02
-    c11 = n00 * n22 - n02 * n02
-    c12 = n01 * n02 - n00 * n12
-    c22 = n00 * n11 - n01 * n01
-    with np.errstate(divide="ignore", invalid="ignore"):
-        singular = ~(det / (n00 * n11 * n22) >= SINGULAR_RATIO)
-        inv = 1.0 / det
-        x = np.stack(
-            [
-                (c00 * b0 + c01 * b1 + c02 * b2) * inv,
-                (c01 * b0 + c11 * b1 + c12 * b2) * inv,
-                (c02 * b0 + c12 * b1 + c22 * b2) * inv,
-            ],
-            axis=-1,
-        )
-    if singular.any():
-        x[singular] = np.nan
-    return x, singular
+    x, _, _, singular = symmetric_3x3_solution((n00, n01, n02, n11, n12, n22), (b0, b1, b2))
+    return np.stack(x, axis=-1), singular
 
 
 def invert_symmetric_3x3(
@@ -181,20 +231,17 @@ def invert_symmetric_3x3(
     >>> print([float(v[0]) for v in q])
     [0.5, 0.0, 0.0, 0.25, 0.0, 0.125]
     """
-    c00 = n11 * n22 - n12 * n12
-    c01 = n02 * n12 - n01 * n22
-    c02 = n01 * n12 - n02 * n11
-    c11 = n00 * n22 - n02 * n02
-    c12 = n01 * n02 - n00 * n12
-    c22 = n00 * n11 - n01 * n01
-    det = n00 * c00 + n01 * c01 + n02 * c02
+    c, det, singular = symmetric_3x3_cofactors(n00, n01, n02, n11, n12, n22)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.where(det / (n00 * n11 * n22) >= SINGULAR_RATIO, 1.0 / det, np.nan)
-    return c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv
+        inv = np.where(singular, np.nan, 1.0 / det)
+    return tuple(ci * inv for ci in c)
 
 
+@functools.lru_cache(maxsize=64)
 def w_critical(alpha: float) -> float:
     """Critical value of Baarda's w-test: the two-sided standard-normal quantile at ``alpha``.
+
+    Computed once per ``alpha`` (the first call also imports :mod:`scipy.stats`).
 
     Examples
     --------
@@ -233,9 +280,13 @@ def baarda_w_test(
         Redundancy numbers.
     """
     r = qvv * weights
+    s = np.sqrt(np.maximum(qvv, 0.0))
+    s *= sigma0_prior
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = v / (sigma0_prior * np.sqrt(np.clip(qvv, 0, None)))
-    w = np.where(r < 1e-6, np.nan, w)
+        w = v / s
+    uncontrolled = r < 1e-6
+    if uncontrolled.any():
+        w[uncontrolled] = np.nan
     return w, r
 
 
@@ -322,29 +373,45 @@ def image_observations(xy: npt.ArrayLike, n: int) -> np.ndarray:
     return xy
 
 
-def largest_ray_angle(directions: list, *, lines: bool = False) -> np.ndarray:
-    """Largest angle between any two rays of each point.
+def largest_ray_angles(directions: list) -> tuple[np.ndarray, np.ndarray]:
+    """Largest angle between any two rays of each point: as rays and as lines.
+
+    The guard against (nearly) parallel rays of every space intersection uses the angle between
+    the rays *as lines*, min(theta, 180 deg - theta): rays meeting at 179.98 deg (cameras on opposite
+    sides, looking at each other) are as parallel as rays meeting at 0.02 deg, and a method that
+    does not know the direction of its rays (the DLT) sees only the lines.
 
     Parameters
     ----------
     directions : list of (dx, dy, dz), one per photo
         Unit ray directions, each component an array of shape (N,).
-    lines : bool
-        Treat the rays as lines (direction sign unknown, angle in [0, 90] deg).
 
     Returns
     -------
-    ndarray, shape (N,)
-        Degrees.
+    rays : ndarray, shape (N,)
+        Largest angle between two rays, degrees in [0, 180].
+    lines : ndarray, shape (N,)
+        Largest angle between two of the lines, degrees in [0, 90].
+
+    Examples
+    --------
+    >>> up, down, tilted = ([np.array([v]) for v in d] for d in ((0, 0, 1), (0, 0, -1), (0, 0.6, -0.8)))
+    >>> rays, lines = largest_ray_angles([up, down])
+    >>> print(rays.round(6), lines.round(6))
+    [180.] [0.]
+    >>> rays, lines = largest_ray_angles([up, down, tilted])
+    >>> print(rays.round(4), lines.round(4))
+    [180.] [36.8699]
     """
-    best = np.zeros(np.shape(directions[0][0]))
+    rays = np.zeros(np.shape(directions[0][0]))
+    lines = np.zeros_like(rays)
     for i in range(len(directions)):
         for j in range(i + 1, len(directions)):
             a, b = directions[i], directions[j]
-            c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-            c = np.abs(c) if lines else c
-            np.maximum(best, np.arccos(np.clip(c, -1.0, 1.0)), out=best)
-    return np.degrees(best)
+            theta = np.arccos(np.clip(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], -1.0, 1.0))
+            np.maximum(rays, theta, out=rays)
+            np.maximum(lines, np.minimum(theta, np.pi - theta), out=lines)
+    return np.degrees(rays), np.degrees(lines)
 
 
 class Statistics(NamedTuple):
@@ -407,7 +474,7 @@ def adjustment_statistics(
     >>> print(np.round(s.sigma0, 6), np.round(s.sigma, 6), np.round(s.w, 4), s.suspect)
     [0.2] [[0.11547]] [[ 0.     -1.2247  1.2247]] [-1]
     """
-    vpv = np.sum(v * v * weights, axis=-1)
+    vpv = np.einsum("...i,...i,...i->...", v, v, np.broadcast_to(weights, v.shape))
     if redundancy > 0:
         s0 = np.sqrt(vpv / redundancy)
         scale = s0

@@ -19,7 +19,8 @@ from .collinearity import collinearity
 from .dlt_resection import DltDecomposition
 from .errors import InputError
 from .orientation import Photo
-from .resection import SpaceResection, wrap_angles
+from .resection import SpaceResection
+from .resection_lsq import wrap_angles
 
 __all__ = ["OrientationComparison", "compare_orientation"]
 

@@ -26,7 +26,7 @@ import numpy.typing as npt
 
 from ._blocks import block_starts
 from ._checks import instance_of
-from .adjustment import MIN_INTERSECTION_ANGLE_DEG, image_observations, largest_ray_angle, solve_symmetric_3x3
+from .adjustment import MIN_INTERSECTION_ANGLE_DEG, image_observations, largest_ray_angles, solve_symmetric_3x3
 from .errors import InputError, ParallelRaysError, SingularSystemError
 from .orientation import Photo
 
@@ -272,7 +272,8 @@ class DltIntersection:
     names : list of str
         Photo ids, in column order.
     intersection_angle : ndarray, shape (N,)
-        Largest angle between two rays of each point, degrees.
+        Largest angle between two rays of each point as lines, degrees in [0, 90] (the DLT does not
+        know which way a ray points; :func:`~photolib.adjustment.largest_ray_angles`).
     matrices : ndarray, shape (n, 3, 4)
         The projection matrices of the solved system (normalised ones if ``normalized``).
     observations : ndarray, shape (N, n, 2)
@@ -318,7 +319,7 @@ class DltIntersection:
 
 
 def _max_ray_angle(params: list[DltParameters], xy: np.ndarray) -> np.ndarray:
-    """Largest angle (degrees) between any two image rays of each point, shape (N,)."""
+    """Largest angle (degrees) between any two image rays of each point as lines (sign unknown), shape (N,)."""
     dirs = []
     for k, p in enumerate(params):
         Hi = np.linalg.inv(p.matrix[:, :3])  # ray direction through (x, y): H^-1 (x, y, 1)
@@ -326,7 +327,7 @@ def _max_ray_angle(params: list[DltParameters], xy: np.ndarray) -> np.ndarray:
         d = [Hi[i, 0] * x + Hi[i, 1] * y + Hi[i, 2] for i in range(3)]
         norm = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
         dirs.append([c / norm for c in d])
-    return largest_ray_angle(dirs, lines=True)
+    return largest_ray_angles(dirs)[1]
 
 
 def _dlt_inputs(
@@ -351,7 +352,11 @@ def _dlt_inputs(
 
 
 def _ray_angles(params: list[DltParameters], xy: np.ndarray, min_angle_deg: float) -> np.ndarray:
-    """The intersection angle of every point, degrees; :class:`ParallelRaysError` below ``min_angle_deg``."""
+    """The intersection angle of every point (as lines), degrees; :class:`ParallelRaysError` below ``min_angle_deg``.
+
+    The same guard as :func:`~photolib.intersection.collinearity_intersection`'s: the largest angle between
+    the rays as lines (:func:`~photolib.adjustment.largest_ray_angles`).
+    """
     angle = np.empty(xy.shape[0])
     for start in block_starts(xy.shape[0], CHUNK):
         angle[start : start + CHUNK] = _max_ray_angle(params, xy[start : start + CHUNK])

@@ -29,6 +29,7 @@ from .rotation import angles_from_matrix
 
 __all__ = [
     "DLT_PLANARITY_TOL",
+    "MIRRORED_AXES",
     "DltResection",
     "dlt_resection",
     "DltDecomposition",
@@ -37,6 +38,9 @@ __all__ = [
 
 #: Default smallest height spread / horizontal spread of the GCPs the DLT accepts.
 DLT_PLANARITY_TOL = 1e-3
+
+#: How :meth:`DltResection.decompose` begins its message when the image axes are mirrored.
+MIRRORED_AXES = "the DLT decomposes into a camera that sees the GCPs from behind"
 
 
 @dataclass
@@ -99,8 +103,7 @@ class DltResection:
         q = (self.ground - d.centre) @ d.M[2]
         if np.all(q > 0):
             raise GeometryError(
-                "the DLT decomposes into a camera that sees the GCPs from behind: the image axes are "
-                "mirrored (left-handed image coordinates?); check the sign of x or y"
+                f"{MIRRORED_AXES}: the image axes are mirrored (left-handed image coordinates?); check the sign of x or y"
             )
         return d
 

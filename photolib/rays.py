@@ -10,18 +10,18 @@ equation (:mod:`photolib.parallax`) does not apply.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 import numpy.typing as npt
 
 from ._checks import instance_of
-from .adjustment import image_observations, largest_ray_angle, solve_symmetric_3x3
+from .adjustment import image_observations, largest_ray_angles, solve_symmetric_3x3
 from .collinearity import image_ray
 from .errors import InputError, ParallelRaysError
 from .orientation import Photo
 
-__all__ = ["intersection_photos", "intersection_angle", "ray_intersection"]
+__all__ = ["intersection_photos", "ray_directions", "intersection_angle", "closest_point_to_rays", "ray_intersection"]
 
 
 def intersection_photos(photos: Iterable[Photo]) -> list[Photo]:
@@ -50,6 +50,29 @@ def intersection_photos(photos: Iterable[Photo]) -> list[Photo]:
     return photos
 
 
+def ray_directions(photos: Sequence[Photo], xy: np.ndarray) -> list[list[np.ndarray]]:
+    """Unit directions R (x - x0, y - y0, -f) / |...| of the image rays, photo by photo (no checks).
+
+    Parameters
+    ----------
+    photos : sequence of Photo, length n
+    xy : ndarray, shape (N, n, 2)
+        Checked image coordinates, mm.
+
+    Returns
+    -------
+    list of n lists [dx, dy, dz], each an ndarray of shape (N,)
+    """
+    dirs = []
+    for k, p in enumerate(photos):
+        c, R = p.camera, p.R
+        u, v = xy[:, k, 0] - c.x0, xy[:, k, 1] - c.y0
+        d = [R[i, 0] * u + R[i, 1] * v - R[i, 2] * c.f for i in range(3)]
+        norm = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        dirs.append([di / norm for di in d])
+    return dirs
+
+
 def intersection_angle(photos: Iterable[Photo], xy: npt.ArrayLike) -> np.ndarray:
     """Largest angle between two image rays of each point.
 
@@ -62,18 +85,38 @@ def intersection_angle(photos: Iterable[Photo], xy: npt.ArrayLike) -> np.ndarray
     Returns
     -------
     angle : ndarray, shape (N,)
-        Degrees, in [0, 180].
+        Degrees, in [0, 180]. The intersections' guard against parallel rays uses the angle between
+        the rays as lines, min(angle, 180 deg - angle) (:func:`~photolib.adjustment.largest_ray_angles`).
     """
     photos = list(photos)
     xy = image_observations(xy, len(photos))
-    dirs = []
+    return largest_ray_angles(ray_directions(photos, xy))[0]
+
+
+def closest_point_to_rays(photos: Sequence[Photo], xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`ray_intersection` without checks: the points (N, 3) and the mask of parallel rays (N,).
+
+    ``photos`` and ``xy`` (N, n, 2) must be checked already; the points with parallel rays are NaN.
+    """
+    zero = np.zeros(xy.shape[0])
+    s00, s01, s02, s11, s12, s22, b0, b1, b2 = (zero.copy() for _ in range(9))
     for k, p in enumerate(photos):
-        c, R = p.camera, p.R
-        u, v = xy[:, k, 0] - c.x0, xy[:, k, 1] - c.y0
-        d = [R[i, 0] * u + R[i, 1] * v - R[i, 2] * c.f for i in range(3)]
-        norm = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        dirs.append([di / norm for di in d])
-    return largest_ray_angle(dirs)
+        d = image_ray(p, xy[:, k])
+        dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+        cx, cy, cz = p.centre
+        # (I - d d^T) and its product with the centre
+        p00, p01, p02 = 1 - dx * dx, -dx * dy, -dx * dz
+        p11, p12, p22 = 1 - dy * dy, -dy * dz, 1 - dz * dz
+        s00 += p00
+        s01 += p01
+        s02 += p02
+        s11 += p11
+        s12 += p12
+        s22 += p22
+        b0 += p00 * cx + p01 * cy + p02 * cz
+        b1 += p01 * cx + p11 * cy + p12 * cz
+        b2 += p02 * cx + p12 * cy + p22 * cz
+    return solve_symmetric_3x3(s00, s01, s02, s11, s12, s22, b0, b1, b2)
 
 
 def ray_intersection(photos: Iterable[Photo], xy: npt.ArrayLike) -> np.ndarray:
@@ -112,26 +155,7 @@ def ray_intersection(photos: Iterable[Photo], xy: npt.ArrayLike) -> np.ndarray:
     [[50.  0.  0.]]
     """
     photos = intersection_photos(photos)
-    xy = image_observations(xy, len(photos))
-    zero = np.zeros(xy.shape[0])
-    s00, s01, s02, s11, s12, s22, b0, b1, b2 = (zero.copy() for _ in range(9))
-    for k, p in enumerate(photos):
-        d = image_ray(p, xy[:, k])
-        dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
-        cx, cy, cz = p.centre
-        # (I - d d^T) and its product with the centre
-        p00, p01, p02 = 1 - dx * dx, -dx * dy, -dx * dz
-        p11, p12, p22 = 1 - dy * dy, -dy * dz, 1 - dz * dz
-        s00 += p00
-        s01 += p01
-        s02 += p02
-        s11 += p11
-        s12 += p12
-        s22 += p22
-        b0 += p00 * cx + p01 * cy + p02 * cz
-        b1 += p01 * cx + p11 * cy + p12 * cz
-        b2 += p02 * cx + p12 * cy + p22 * cz
-    X, bad = solve_symmetric_3x3(s00, s01, s02, s11, s12, s22, b0, b1, b2)
+    X, bad = closest_point_to_rays(photos, image_observations(xy, len(photos)))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
         raise ParallelRaysError(f"{int(bad.sum())} point(s) have parallel rays (index {i}); they do not intersect")

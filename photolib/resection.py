@@ -6,7 +6,8 @@ omega, phi, kappa, X0, Y0, Z0. :func:`space_resection` iterates the linearised c
 (Gauss-Newton, with step halving) from initial values given by a 2D similarity transformation
 (vertical-photo assumption, :func:`similarity_initial_values`) or by the DLT
 (:func:`dlt_initial_values`), and reports the adjustment's precision: residuals, sigma0, the 6 x 6
-covariance, redundancy numbers and Baarda's w-test. With the orientation known, the lecture's
+covariance, redundancy numbers and Baarda's w-test. The iteration itself, free of gimbal lock at
+phi = +-90 deg, is in :mod:`photolib.resection_lsq`. With the orientation known, the lecture's
 object-space rectification or an orthophoto follows. Wrong GCPs are dealt with in
 :mod:`photolib.robust`.
 
@@ -26,38 +27,35 @@ import numpy.typing as npt
 from skimage import transform as sktransform
 
 from ._checks import choice, coordinates, instance_of, positive_int, positive_number, probability
-from .adjustment import (
-    DEFAULT_SIGMA0_MM,
-    SINGULAR_RATIO,
-    AdjustmentStatistics,
-    adjustment_statistics,
-    hadamard_ratio,
-    observation_weights,
-)
-from .collinearity import collinearity, depth, eop_jacobian
-from .dlt_resection import DLT_PLANARITY_TOL, DltResection, dlt_resection
+from .adjustment import DEFAULT_SIGMA0_MM, AdjustmentStatistics, observation_weights
+from .dlt_resection import DLT_PLANARITY_TOL, MIRRORED_AXES, DltResection, dlt_resection
 from .errors import (
     BehindCameraError,
     ConvergenceError,
     CriticalConfigurationError,
+    GeometryError,
     InputError,
     PhotolibError,
     SingularSystemError,
 )
 from .gcp import MIN_POINTS, estimate_transform, gcp_arrays, require_not_collinear
 from .orientation import Camera, Photo
+from .resection_lsq import (
+    ResectionStep,
+    gauss_newton,
+    photo_from_parameters,
+    resection_cost,
+    resection_statistics,
+    wrap_angles,
+)
 
 __all__ = [
     "PARAMETER_NAMES",
-    "wrap_angles",
-    "photo_from_parameters",
     "ResectionInitialValues",
     "similarity_initial_values",
     "dlt_initial_values",
-    "ResectionStep",
     "SpaceResection",
-    "gauss_newton",
-    "resection_statistics",
+    "MIRRORED_HINT",
     "space_resection",
 ]
 
@@ -66,19 +64,6 @@ PARAMETER_NAMES = ("omega", "phi", "kappa", "X0", "Y0", "Z0")
 
 #: The initial-value methods :func:`space_resection` accepts by name.
 INITIAL_METHODS = ("auto", "similarity", "dlt")
-
-
-# ----------------------------------------------------------------------------- the six parameters
-
-
-def wrap_angles(a: npt.ArrayLike) -> np.ndarray:
-    """Angle(s) in [-pi, pi)."""
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
-def photo_from_parameters(camera: Camera, p: Sequence[float], name: str = "photo") -> Photo:
-    """A :class:`Photo` from the six parameters omega, phi, kappa (rad), X0, Y0, Z0 (m)."""
-    return Photo(camera, p[0], p[1], p[2], p[3], p[4], p[5], unit="rad", name=name)
 
 
 # ----------------------------------------------------------------------------- initial values
@@ -221,40 +206,6 @@ def dlt_initial_values(
 # ----------------------------------------------------------------------------- result
 
 
-@dataclass
-class ResectionStep:
-    """One Gauss-Newton iteration of :func:`space_resection`.
-
-    Attributes
-    ----------
-    iteration : int
-    previous : ndarray, shape (6,)
-        Estimate the equations were linearised at (omega, phi, kappa rad; X0, Y0, Z0 m).
-    A : ndarray, shape (2N, 6)
-        d(x, y)/d(omega, phi, kappa, X0, Y0, Z0) there (mm/rad, mm/m), rows x1, y1, x2, ...
-    l : ndarray, shape (2N,)
-        Misclosures observed - computed there, mm.
-    correction : ndarray, shape (6,)
-        (A^T P A)^-1 A^T P l.
-    step_scale : float
-        1, or the fraction of the correction applied after step halving (a full step increased
-        the sum of squared residuals or put GCPs behind the camera).
-    estimate : ndarray, shape (6,)
-        previous + step_scale * correction.
-    cost : float
-        v^T P v at ``estimate``, mm^2.
-    """
-
-    iteration: int
-    previous: np.ndarray
-    A: np.ndarray
-    l: np.ndarray
-    correction: np.ndarray
-    step_scale: float
-    estimate: np.ndarray
-    cost: float
-
-
 def _part(vector: str, part: slice, doc: str, *, degrees: bool = False) -> property:
     """A read-only property: a copy of ``part`` of the attribute ``vector`` (converted to degrees)."""
 
@@ -292,11 +243,15 @@ class SpaceResection(AdjustmentStatistics):
     sigma0_prior : float
         A-priori sigma of unit weight, mm.
     cofactor : ndarray, shape (6, 6)
-        (A^T P A)^-1 (rad and m per mm).
+        (A^T P A)^-1 (rad and m per mm) of omega, phi, kappa, X0, Y0, Z0, propagated from the small
+        rotation's (:func:`~photolib.resection_lsq.resection_statistics`). At phi = +-90 deg (to
+        rounding; omega is 0 there by convention) the rows and columns of omega and kappa are NaN:
+        only their sum or difference is defined; near the pole they grow like 1 / cos phi.
     covariance : ndarray, shape (6, 6)
-        sigma0^2 (A^T P A)^-1 (rad^2, rad m, m^2); with r = 0 the a-priori sigma0 is used.
+        sigma0^2 (A^T P A)^-1 (rad^2, rad m, m^2); with r = 0 the a-priori sigma0 is used. NaN at the
+        pole as ``cofactor``.
     sigma : ndarray, shape (6,)
-        Standard deviations: omega, phi, kappa in rad, X0, Y0, Z0 in m.
+        Standard deviations: omega, phi, kappa in rad, X0, Y0, Z0 in m (omega, kappa NaN at the pole).
     redundancy_numbers : ndarray, shape (N, 2)
         r_i = (Q_vv P)_ii; they sum to the redundancy.
     w : ndarray, shape (N, 2)
@@ -307,6 +262,9 @@ class SpaceResection(AdjustmentStatistics):
         (GCP id, "x" or "y", w) of the largest |w| above the critical value, when r >= 2.
     point_ids : list of str
     weights : ndarray, shape (N, 2)
+    rotation_covariance : ndarray, shape (6, 6)
+        Covariance of the small rotation theta (rad, about the ground axes: M_true = M R(theta)) and
+        X0, Y0, Z0: the attitude's precision at every attitude, the poles included.
     """
 
     photo: Photo
@@ -319,6 +277,7 @@ class SpaceResection(AdjustmentStatistics):
     # residuals ... suspect: from AdjustmentStatistics (documented above)
     point_ids: list[str]
     weights: np.ndarray
+    rotation_covariance: np.ndarray | None = None
 
     angles_rad = _part("parameters", slice(0, 3), "(omega, phi, kappa), rad, shape (3,).")
     angles_deg = _part("parameters", slice(0, 3), "(omega, phi, kappa), degrees, shape (3,).", degrees=True)
@@ -345,198 +304,6 @@ class SpaceResection(AdjustmentStatistics):
         return rows
 
 
-# ----------------------------------------------------------------------------- the iteration
-
-
-def _cost(photo: Photo, ground: np.ndarray, obs: np.ndarray, pw: np.ndarray) -> float:
-    """v^T P v of the flattened image coordinates ``obs`` under ``photo``, mm^2."""
-    v = collinearity(photo, ground, check=False).ravel() - obs
-    return float(v @ (pw * v))
-
-
-def _require_in_front(photo: Photo, ground: np.ndarray, ids: Sequence[str]) -> None:
-    behind = depth(photo, ground) >= 0
-    if np.any(behind):
-        bad = [ids[i] for i in np.flatnonzero(behind)]
-        raise BehindCameraError(
-            f"the initial values put GCP(s) {', '.join(bad)} behind the camera; "
-            "give better initial values (e.g. Z0 above the ground, the right kappa)"
-        )
-
-
-def _correction(
-    photo: Photo, ground: np.ndarray, obs: np.ndarray, pw: np.ndarray, it: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Design matrix A, misclosures l and the correction (A^T P A)^-1 A^T P l at ``photo``."""
-    F, J = eop_jacobian(photo, ground, check=False)
-    A = J.reshape(-1, 6)
-    l = obs - F.ravel()
-    N = A.T @ (A * pw[:, None])
-    if hadamard_ratio(N) < SINGULAR_RATIO:
-        raise SingularSystemError(
-            f"in iteration {it} the normal matrix of the resection is singular: the GCPs do not fix the "
-            "orientation (collinear points, points on the 'danger cylinder', or an iteration that wandered "
-            "off from poor initial values); add GCPs elsewhere in the photo or give better initial values"
-        )
-    return A, l, np.linalg.solve(N, A.T @ (pw * l))
-
-
-def _damped_step(
-    camera: Camera,
-    ground: np.ndarray,
-    obs: np.ndarray,
-    pw: np.ndarray,
-    p: np.ndarray,
-    dp: np.ndarray,
-    cost: float,
-    *,
-    small: bool,
-    max_halvings: int,
-    it: int,
-) -> tuple[float, np.ndarray, Photo, float]:
-    """The largest fraction 1, 1/2, 1/4, ... of ``dp`` that keeps the GCPs in front and does not raise v^T P v.
-
-    A correction below the thresholds (``small``) needs only to keep the GCPs in front. Returns
-    (fraction, new parameters, new photo, new cost); raises when no fraction helps.
-    """
-    scale, reason = 1.0, ""
-    for _ in range(int(max_halvings) + 1):
-        cand = p + scale * dp
-        cphoto = photo_from_parameters(camera, cand)
-        if np.any(depth(cphoto, ground) >= 0):
-            reason = "puts GCPs behind the camera"
-        else:
-            cost_c = _cost(cphoto, ground, obs, pw)
-            if small or cost_c <= cost * (1 + 1e-8) + 1e-16:
-                return scale, cand, cphoto, cost_c
-            reason = f"increases the sum of squared residuals ({cost:.3g} -> {cost_c:.3g} mm^2)"
-        scale /= 2
-    exc = BehindCameraError if "behind" in reason else ConvergenceError
-    part = f"even 1/{2 ** int(max_halvings)} of the correction" if max_halvings else "the correction"
-    raise exc(
-        f"the resection diverges: in iteration {it} {part} {reason}; "
-        "check the GCPs for blunders or give better initial values"
-    )
-
-
-def gauss_newton(
-    camera: Camera,
-    xy: np.ndarray,
-    ground: np.ndarray,
-    p0: npt.ArrayLike,
-    pw: np.ndarray,
-    *,
-    tol: float,
-    tol_angle: float,
-    max_iter: int,
-    max_halvings: int,
-    ids: Sequence[str],
-    keep: bool = True,
-) -> tuple[np.ndarray, list[ResectionStep], int]:
-    """Iterate the linearised collinearity equations of the GCPs from ``p0``.
-
-    Parameters
-    ----------
-    camera : Camera
-    xy : ndarray, shape (N, 2)
-        Checked image coordinates, mm.
-    ground : ndarray, shape (N, 3)
-        Checked ground coordinates, m.
-    p0 : array_like, shape (6,)
-        Initial omega, phi, kappa (rad), X0, Y0, Z0 (m).
-    pw : ndarray, shape (2N,)
-        Weights of x1, y1, x2, ...
-    tol, tol_angle, max_iter, max_halvings
-        As in :func:`space_resection`.
-    ids : sequence of str
-        GCP ids (for the messages).
-    keep : bool
-        Keep every :class:`ResectionStep`.
-
-    Returns
-    -------
-    p : ndarray, shape (6,)
-    steps : list of ResectionStep
-    iterations : int
-
-    Raises
-    ------
-    BehindCameraError, SingularSystemError, ConvergenceError
-    """
-    obs = xy.ravel()
-    p = np.array(p0, dtype=float)
-    photo = photo_from_parameters(camera, p)
-    _require_in_front(photo, ground, ids)
-    cost = _cost(photo, ground, obs, pw)
-    steps = []
-    for it in range(1, int(max_iter) + 1):
-        A, l, dp = _correction(photo, ground, obs, pw, it)
-        small = bool(np.all(np.abs(dp[:3]) < tol_angle) and np.all(np.abs(dp[3:]) < tol))
-        scale, cand, cphoto, cost_c = _damped_step(
-            camera, ground, obs, pw, p, dp, cost, small=small, max_halvings=max_halvings, it=it
-        )
-        if keep:
-            steps.append(
-                ResectionStep(
-                    iteration=it,
-                    previous=p.copy(),
-                    A=A,
-                    l=l,
-                    correction=dp,
-                    step_scale=scale,
-                    estimate=cand.copy(),
-                    cost=cost_c,
-                )
-            )
-        p, photo, cost = cand, cphoto, cost_c
-        if small:  # a full correction below the thresholds (a halved one does not count)
-            return p, steps, it
-    raise ConvergenceError(
-        f"the resection did not converge within {max_iter} iterations (last correction "
-        f"{np.abs(dp[:3]).max():.2g} rad, {np.abs(dp[3:]).max():.2g} m); "
-        "check the GCPs or raise max_iter"
-    )
-
-
-def resection_statistics(
-    camera: Camera,
-    xy: np.ndarray,
-    ground: np.ndarray,
-    p: np.ndarray,
-    pw: np.ndarray,
-    sigma0_prior: float,
-    alpha: float,
-    ids: Sequence[str],
-) -> dict:
-    """The :class:`~photolib.adjustment.AdjustmentStatistics` fields of the resection at its solution ``p``.
-
-    Residuals, sigma0, covariance, redundancy numbers and w-tests, shaped (N, 2) per GCP where
-    :class:`SpaceResection` says so; ``suspect`` is (GCP id, "x" or "y", w) or None.
-    """
-    n = len(xy)
-    F, J = eop_jacobian(photo_from_parameters(camera, p), ground, check=False)
-    A = J.reshape(-1, 6)
-    v = F.ravel() - xy.ravel()
-    Q = np.linalg.inv(A.T @ (A * pw[:, None]))
-    r = 2 * n - 6
-    qvv = 1.0 / pw - np.einsum("ki,ij,kj->k", A, Q, A)
-    st = adjustment_statistics(v[None], pw, Q[None], qvv[None], r, sigma0_prior, alpha)
-    k, w = int(st.suspect[0]), st.w[0]
-    return dict(
-        residuals=v.reshape(n, 2),
-        redundancy=r,
-        sigma0=float(st.sigma0[0]),
-        sigma0_prior=float(sigma0_prior),
-        cofactor=Q,
-        covariance=st.covariance[0],
-        sigma=st.sigma[0],
-        redundancy_numbers=st.redundancy_numbers[0].reshape(n, 2),
-        w=w.reshape(n, 2),
-        w_critical=st.w_critical,
-        suspect=None if k < 0 else (ids[k // 2], "xy"[k % 2], float(w[k])),
-    )
-
-
 # ----------------------------------------------------------------------------- the resection
 
 
@@ -557,6 +324,28 @@ def _given_initial(initial: Photo | npt.ArrayLike) -> np.ndarray:
     return p0
 
 
+#: What auto mode says when the DLT start finds the image axes mirrored against the ground axes.
+MIRRORED_HINT = (
+    "the image axes look mirrored against the ground axes: the DLT of the GCPs decomposes into a camera "
+    "that sees them from behind. Typical causes: image coordinates in pixels (rows and columns, y pointing "
+    "down) or with x and y swapped, X and Y swapped in the ground coordinates; photolib wants image x to "
+    "the right and y up (mm) and a right-handed ground system (X east, Y north, Z up)"
+)
+
+
+def _dlt_hint(camera: Camera, result: ResectionInitialValues | PhotolibError) -> str | None:
+    """What the DLT start says about the input's axes or units, if anything (auto mode)."""
+    if isinstance(result, PhotolibError):
+        return MIRRORED_HINT if str(result).startswith(MIRRORED_AXES) else None
+    f = result.dlt.decompose().f
+    if 0.1 < f / camera.f < 10:
+        return None
+    return (
+        f"the DLT of the GCPs implies a principal distance of {f:.4g} mm but the camera's f is {camera.f:.4g} mm: "
+        "is f given in metres, or are the image coordinates not in mm?"
+    )
+
+
 def _initial_candidates(
     camera: Camera,
     xy: np.ndarray,
@@ -564,13 +353,13 @@ def _initial_candidates(
     ids: list[str],
     initial: str | Photo | npt.ArrayLike,
     planarity_tol: float,
-) -> tuple[list[tuple[str, np.ndarray]], dict[str, str]]:
-    """The starts (method, p0) to iterate from, and what happened to the methods skipped."""
+) -> tuple[list[tuple[str, np.ndarray]], dict[str, str], str | None]:
+    """The starts (method, p0) to iterate from, what happened to the methods skipped, and the DLT's hint."""
     if not isinstance(initial, str):
-        return [("given", _given_initial(initial))], {}
+        return [("given", _given_initial(initial))], {}, None
     if initial not in INITIAL_METHODS:
         raise InputError(f"initial must be 'auto', 'similarity', 'dlt', a Photo or 6 numbers, got {initial!r}")
-    starts, tried = [], {}
+    starts, tried, hint = [], {}, None
     for m in ["dlt", "similarity"] if initial == "auto" else [initial]:
         if m == "dlt" and initial == "auto" and len(xy) < MIN_POINTS["dlt"]:
             tried["dlt"] = f"skipped: needs {MIN_POINTS['dlt']} GCPs"
@@ -585,13 +374,16 @@ def _initial_candidates(
             if initial != "auto":
                 raise
             tried[m] = f"skipped: {e}"
+            hint = hint or (_dlt_hint(camera, e) if m == "dlt" else None)
             continue
+        if m == "dlt" and initial == "auto":
+            hint = _dlt_hint(camera, iv)
         starts.append((m, iv.parameters))
     if not starts:
         raise CriticalConfigurationError(
             "no initial values could be computed: " + "; ".join(f"{k}: {v}" for k, v in tried.items())
         )
-    return starts, tried
+    return starts, tried, hint
 
 
 def _best_solution(
@@ -599,8 +391,13 @@ def _best_solution(
     tried: dict[str, str],
     iterate: Callable[[np.ndarray], tuple[np.ndarray, list[ResectionStep], int]],
     cost: Callable[[np.ndarray], float],
+    hint: str | None,
 ) -> tuple[str, np.ndarray, np.ndarray, list[ResectionStep], int]:
-    """Iterate from every start; the converged solution with the smallest v^T P v (else the first error)."""
+    """Iterate from every start; the converged solution with the smallest v^T P v (else the first error).
+
+    When every start fails and the DLT start gave a ``hint`` (mirrored axes, a focal length in other
+    units), the error says that instead of asking for better initial values.
+    """
     best, first_error = None, None
     for m, p0 in starts:
         try:
@@ -613,9 +410,22 @@ def _best_solution(
         tried[m] = "ok"
         if best is None or c < best[0] * (1 - 1e-9):
             best = (c, m, p0, p, steps, its)
+    if best is None and hint:
+        names = " and ".join(m for m, _ in starts) + (" starts" if len(starts) > 1 else " start")
+        raise type(first_error)(f"{hint} (the resection from the {names} failed too)") from first_error
     if best is None:
         raise first_error
     return best[1:]
+
+
+def _refuse_poor_fit(hint: str | None, method: str, cost: float, redundancy: int, sigma0_prior: float) -> None:
+    """With a DLT ``hint``, a solution that fits the GCPs more than 10 times worse than a priori is refused."""
+    s0 = math.sqrt(cost / redundancy) if redundancy > 0 else 0.0
+    if hint and s0 > 10 * sigma0_prior:
+        raise GeometryError(
+            f"{hint} (the resection from the {method} start fits the GCPs only to sigma0 = {s0:.3g} mm, "
+            f"{s0 / sigma0_prior:.0f} times the a-priori {sigma0_prior:g} mm)"
+        )
 
 
 def space_resection(
@@ -639,12 +449,15 @@ def space_resection(
     """Space resection by the collinearity equations: the exterior orientation from >= 3 GCPs.
 
     The collinearity equations x = F(omega, phi, kappa, X0, Y0, Z0), y = G(...) of every GCP are
-    linearised at the current estimate with :func:`~photolib.collinearity.eop_jacobian` (the
-    SymPy-generated partials) and the corrections solved by least squares,
+    linearised at the current estimate and the corrections solved by least squares,
 
         A dp = l,   l = observed - computed,   dp = (A^T P A)^-1 A^T P l,
 
-    repeated until every correction is below ``tol`` (m) and ``tol_angle`` (rad). Guards: an
+    repeated until every correction is below ``tol`` (m) and ``tol_angle`` (rad). The partials are
+    taken with respect to a small rotation of M (from the SymPy-generated ground partials), which
+    exist at every attitude, so the resection converges at phi = +-90 deg too (gimbal lock); the
+    corrections are the lecture's angle increments where |phi| <= 60 deg, a rotation of M nearer the
+    poles (:mod:`photolib.resection_lsq`). Guards: an
     iteration limit; a correction that increases v^T P v or puts a GCP behind the camera is halved
     (up to ``max_halvings`` times) and the resection stops with an error if that does not help.
     After convergence: residuals, sigma0, the 6 x 6 covariance, redundancy numbers and Baarda's w-test.
@@ -669,13 +482,17 @@ def space_resection(
         Photo id of the result.
     initial : {"auto", "similarity", "dlt"}, Photo or array_like (6,)
         Initial values. "auto" tries the DLT (if >= 6 non-coplanar GCPs) and the similarity and keeps
-        the converged solution with the smaller v^T P v. An array is omega, phi, kappa (rad), X0, Y0, Z0 (m).
+        the converged solution with the smaller v^T P v; when the DLT start finds the image axes mirrored
+        against the ground axes (:data:`MIRRORED_HINT`) or a principal distance 10 times off the camera's,
+        a failure, or a fit more than 10 times worse than ``sigma0_prior``, is reported as that. An array
+        is omega, phi, kappa (rad), X0, Y0, Z0 (m).
     weights : array_like, shape (N,) or (N, 2), optional
         Relative weights of the image coordinates (default 1).
     sigma0_prior : float
         A-priori sigma of an image coordinate of unit weight, mm (default 0.005).
     tol, tol_angle : float
-        Convergence thresholds for the corrections of X0, Y0, Z0 (m) and of the angles (rad).
+        Convergence thresholds for the corrections of X0, Y0, Z0 (m) and of the angles (rad; of the
+        small rotation near phi = +-90 deg).
     max_iter : int
         Iteration limit.
     alpha : float
@@ -699,6 +516,9 @@ def space_resection(
         Collinear GCPs.
     ConvergenceError, BehindCameraError, SingularSystemError
         The iteration fails (see the message).
+    GeometryError
+        ``initial="auto"``: the DLT start says the axes are mirrored (pixel rows and columns, y down,
+        X and Y swapped) and the other start's solution fits more than 10 times worse than a priori.
 
     Examples
     --------
@@ -716,7 +536,7 @@ def space_resection(
     require_not_collinear(g, "GCPs")
     pw = observation_weights(weights, len(xy), per="GCP")
     _check_options(tol, tol_angle, max_iter, sigma0_prior, alpha)
-    starts, tried = _initial_candidates(camera, xy, g, ids, initial, planarity_tol)
+    starts, tried, hint = _initial_candidates(camera, xy, g, ids, initial, planarity_tol)
 
     def iterate(p0: np.ndarray) -> tuple[np.ndarray, list[ResectionStep], int]:
         return gauss_newton(
@@ -734,9 +554,10 @@ def space_resection(
         )
 
     def cost(p: np.ndarray) -> float:
-        return _cost(photo_from_parameters(camera, p), g, xy.ravel(), pw)
+        return resection_cost(photo_from_parameters(camera, p), g, xy.ravel(), pw)
 
-    method, p0, p, steps, its = _best_solution(starts, tried, iterate, cost)
+    method, p0, p, steps, its = _best_solution(starts, tried, iterate, cost, hint)
+    _refuse_poor_fit(hint, method, cost(p), 2 * len(xy) - 6, sigma0_prior)
     p = np.concatenate([wrap_angles(p[:3]), p[3:]])
     return SpaceResection(
         photo=photo_from_parameters(camera, p, name),

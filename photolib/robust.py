@@ -29,7 +29,8 @@ from .dlt_resection import DLT_PLANARITY_TOL, DltResection, dlt_resection
 from .errors import GeometryError, InsufficientControlError, PhotolibError
 from .gcp import MIN_POINTS, gcp_arrays
 from .orientation import Camera, Photo
-from .resection import SpaceResection, gauss_newton, photo_from_parameters, similarity_initial_values, space_resection
+from .resection import SpaceResection, similarity_initial_values, space_resection
+from .resection_lsq import gauss_newton, photo_from_parameters
 
 __all__ = [
     "Rejection",

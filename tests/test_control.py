@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 from printed import mismatches
 from reference import project
 from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 
-from photolib.collinearity import collinearity, inverse_collinearity
+from photolib.collinearity import collinearity, eop_jacobian, inverse_collinearity
 from photolib.comparison import compare_orientation
 from photolib.dlt import DltParameters, dlt_from_orientation, dlt_projection
 from photolib.dlt_resection import decompose_dlt, dlt_resection
@@ -31,8 +32,9 @@ from photolib.homography import projective_transformation, relief_displacement_e
 from photolib.io import load_project
 from photolib.orientation import Camera, Photo
 from photolib.resection import dlt_initial_values, similarity_initial_values, space_resection
+from photolib.resection_lsq import angle_rates, angle_rates_inverse, rotation_design_matrix
 from photolib.robust import data_snooping, ransac_resection
-from photolib.rotation import rotation_matrix
+from photolib.rotation import angles_from_matrix, rotation_matrix
 from photolib.workbook.datasets import data_path
 
 CAM = Camera(0.008, -0.012, 152.14, name="cam")
@@ -260,6 +262,119 @@ def test_resection_argument_errors():
         space_resection(CAM, xy, ground, ids=["a"] * len(xy))
     with pytest.raises(InsufficientControlError, match="DLT needs at least 6"):
         space_resection(CAM, xy[:5], ground[:5], initial="dlt")
+
+
+# --------------------------------------------------------------------------- any attitude: phi = +-90 deg (gimbal lock)
+
+
+def any_attitude(angles, *, n=12, sigma=SIGMA, seed=0):
+    """A camera of any attitude (at phi = +-90 deg it looks along -+X) and n GCPs 400-1500 m in front of it."""
+    rng = np.random.default_rng(seed)
+    truth = Photo(CAM, *angles, 1000.0, 2000.0, 300.0, unit="deg", name="truth")
+    img = rng.uniform(-90, 90, (n, 2))
+    rays = np.column_stack([img - [CAM.x0, CAM.y0], np.full(n, -CAM.f)]) @ truth.M  # R (x - x0, y - y0, -f)
+    ground = truth.centre + rays / np.linalg.norm(rays, axis=1, keepdims=True) * rng.uniform(400, 1500, (n, 1))
+    return truth, collinearity(truth, ground) + rng.normal(0.0, sigma, img.shape), ground
+
+
+def scipy_resection(xy, ground, start):
+    """Independent least squares (no photolib): scipy's rotation vector about the start's M, and the centre."""
+
+    def residuals(x):
+        u = (ground - x[3:]) @ (start.M @ Rotation.from_rotvec(x[:3]).as_matrix()).T
+        return (np.array([CAM.x0, CAM.y0]) - CAM.f * u[:, :2] / u[:, 2:] - xy).ravel()
+
+    x0 = np.concatenate([np.zeros(3), start.centre])
+    sol = least_squares(residuals, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15, x_scale=[1e-5] * 3 + [0.1] * 3)
+    return start.M @ Rotation.from_rotvec(sol.x[:3]).as_matrix(), sol.x[3:], sol.jac
+
+
+POLES = [(20.0, 90.0, 10.0), (0.0, -90.0, 0.0), (20.0, 89.9999, 10.0), (-30.0, -89.9999, 50.0), (5, 89.99999999, -170)]
+
+
+@pytest.mark.parametrize("angles", POLES)
+def test_resection_converges_at_and_near_phi_90(angles):
+    """Within 1e-4 deg of the pole the angle increments are singular; the small rotation is not."""
+    truth, xy, ground = any_attitude(angles, sigma=0.0)
+    for initial in ("auto", truth.replace(omega=angles[0] + 0.5, phi=angles[1] - 0.3, X0=truth.X0 + 5)):
+        r = space_resection(CAM, xy, ground, initial=initial)
+        assert np.allclose(r.photo.M, truth.M, atol=1e-10) and np.allclose(r.centre, truth.centre, atol=1e-6)
+        assert r.max_residual < 1e-9
+        assert np.allclose(rotation_matrix(*r.angles_deg, unit="deg"), truth.M, atol=1e-10)  # the angles rebuild M
+    # with noise: the same solution as an independent least squares in a rotation vector
+    truth, xy, ground = any_attitude(angles, seed=1)
+    r = space_resection(CAM, xy, ground)
+    M, C, J = scipy_resection(xy, ground, truth)
+    assert np.allclose(r.photo.M, M, atol=1e-11) and np.allclose(r.centre, C, atol=1e-7)
+    C_ref = r.sigma0**2 * np.linalg.inv(J.T @ J)
+    s, s_ref = np.sqrt(np.diag(r.rotation_covariance)), np.sqrt(np.diag(C_ref))
+    assert np.allclose(s, s_ref, rtol=1e-4) and np.allclose(
+        r.rotation_covariance / np.outer(s, s), C_ref / np.outer(s_ref, s_ref), atol=1e-4
+    )
+    assert within_3_sigma_rotation(r, truth)
+
+
+def within_3_sigma_rotation(r, truth):
+    """The attitude error as a rotation vector, and the centre error, within 3 sigma of rotation_covariance."""
+    err = np.concatenate([Rotation.from_matrix(r.photo.M.T @ truth.M).as_rotvec(), truth.centre - r.centre])
+    z = err / (SIGMA * np.sqrt(np.diag(r.rotation_covariance)) / r.sigma0)
+    assert np.all(np.abs(z) < 3), z
+    return True
+
+
+def test_random_attitudes_converge_to_the_truth():
+    for seed in range(60):
+        angles = np.degrees(angles_from_matrix(Rotation.random(random_state=seed).as_matrix(), "rad"))
+        truth, xy, ground = any_attitude(angles, sigma=0.0, seed=seed)
+        r = space_resection(CAM, xy, ground, history=False)
+        assert np.allclose(r.photo.M, truth.M, atol=1e-10) and np.allclose(r.centre, truth.centre, atol=1e-6), seed
+        if seed < 10:  # with noise, against the independent solution
+            truth, xy, ground = any_attitude(angles, seed=seed)
+            r = space_resection(CAM, xy, ground, history=False)
+            M, C, _ = scipy_resection(xy, ground, truth)
+            assert np.allclose(r.photo.M, M, atol=1e-11) and np.allclose(r.centre, C, atol=1e-7), seed
+
+
+def test_small_rotation_partials_chain_to_the_generated_angle_partials():
+    truth, xy, ground = synthetic(ATTITUDES["oblique"], sigma=0.0)
+    F, A = rotation_design_matrix(truth, ground)
+    F2, J = eop_jacobian(truth, ground)
+    T = angle_rates(truth.omega, truth.phi)
+    assert np.allclose(F, F2.ravel()) and np.allclose(A[:, :3] @ T, J.reshape(-1, 6)[:, :3], rtol=1e-12, atol=1e-9)
+    assert np.allclose(A[:, 3:], J.reshape(-1, 6)[:, 3:], atol=1e-12)
+    assert np.allclose(angle_rates_inverse(truth.omega, truth.phi) @ T, np.eye(3), atol=1e-14)
+    pole = angle_rates_inverse(0.3, np.pi / 2)
+    assert np.all(np.isnan(pole[[0, 2], 1:])) and np.allclose(pole[1] @ angle_rates(0.3, np.pi / 2), [0, 1, 0])
+
+
+def test_precision_of_the_angles_at_and_near_the_pole():
+    truth, xy, ground = any_attitude((20.0, 90.0, 10.0), sigma=0.0)
+    r = space_resection(CAM, xy, ground)
+    assert r.parameters[1] == np.pi / 2 and r.parameters[0] == 0  # the pole's convention: omega = 0
+    assert np.isnan(r.sigma[[0, 2]]).all() and np.isfinite(r.sigma[[1, 3, 4, 5]]).all()
+    assert np.isnan(r.cofactor[0]).all() and np.isnan(r.cofactor[:, 2]).all() and np.isfinite(r.cofactor[1, 1])
+    assert np.all(np.linalg.eigvalsh(r.rotation_covariance) > 0)
+    truth, xy, ground = any_attitude((20.0, 89.9999, 10.0), seed=2)
+    r = space_resection(CAM, xy, ground)
+    theta = np.sqrt(np.diag(r.rotation_covariance))[:3].max()
+    assert np.all(r.sigma[[0, 2]] > 100 * theta) and abs(r.correlation[0, 2]) > 0.999  # omega, kappa inseparable
+    assert r.sigma[1] < 2 * theta
+
+
+@pytest.mark.parametrize(
+    "change, error, message",
+    [
+        (lambda cam, xy, g: (cam, xy * [1, -1], g), GeometryError, "mirrored"),  # y pointing down
+        (lambda cam, xy, g: (cam, xy[:, ::-1], g), GeometryError, "mirrored"),  # x and y swapped
+        (lambda cam, xy, g: (cam, xy, g[:, [1, 0, 2]]), GeometryError, "mirrored"),  # X and Y swapped
+        (lambda cam, xy, g: (Camera(cam.x0, cam.y0, cam.f / 1000), xy, g), BehindCameraError, "f given in metres"),
+    ],
+)
+def test_auto_mode_says_what_the_dlt_start_sees(change, error, message):
+    truth, xy, ground = synthetic(ATTITUDES["vertical"], seed=11)
+    with pytest.raises(error, match=message) as e:
+        space_resection(*change(CAM, xy, ground))
+    assert "better initial values" not in str(e.value)
 
 
 # --------------------------------------------------------------------------- 2D projective transformation

@@ -216,6 +216,31 @@ def test_parallel_rays():
         collinearity_intersection(photos, [[1.0, 2.0], [1.0, 2.0]])
 
 
+@pytest.mark.parametrize("line_deg, refused", [(0.02, True), (0.09, True), (0.11, False), (1.0, False)])
+def test_nearly_opposite_rays_are_refused_by_both_methods_alike(line_deg, refused):
+    """Cameras 1e7 m apart looking at each other: rays meeting at 179.98 deg are as parallel as at 0.02 deg."""
+    from photolib.dlt import dlt_intersection
+
+    cam = Camera(0, 0, 152.0)
+    a = Photo(cam, 0, -90, 0, 1000.0, 2000.0, 300.0, unit="deg", name="a")  # looking along +X
+    b = Photo(cam, 0, 90, 0, 1000.0 + 1e7, 2000.0, 300.0, unit="deg", name="b")  # along -X
+    h = 5e6 * np.tan(np.radians(line_deg / 2))
+    point = np.array([1000 + 5e6, 2000.0, 300.0 + h])
+    xy = np.stack([collinearity(p, point) for p in (a, b)])
+    flagged = collinearity_intersection([a, b], xy, errors="flag")
+    assert np.isclose(flagged.intersection_angle[0], 180 - line_deg, atol=0.01)  # the angle between the rays
+    outcomes = []
+    for method in (collinearity_intersection, dlt_intersection):
+        try:
+            method([a, b], xy)
+            outcomes.append(False)
+        except ParallelRaysError as e:
+            assert "parallel" in str(e)
+            outcomes.append(True)
+    assert outcomes == [refused, refused]
+    assert (flagged.status[0] == "ParallelRaysError") == refused
+
+
 def test_coinciding_photos():
     cam = Camera(0, 0, 150)
     photos = [
