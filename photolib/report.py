@@ -1,18 +1,30 @@
-"""Plain-text presentation helpers for the workbook: fixed-precision numbers, matrices, and
+"""Presentation helpers for the workbook: fixed-precision numbers, matrices, and
 computed-versus-slide comparisons.
 
-Everything here returns or prints deterministic text (no ``np.float64(...)`` reprs, no
+A comparison prints as plain text in a terminal and shows as an HTML table in Jupyter and the
+book. Everything here returns or prints deterministic text (no ``np.float64(...)`` reprs, no
 ``-0.0``), so that notebook outputs are stable under nbval.
 """
 
 from __future__ import annotations
 
+import html
 from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["fmt", "csv_number", "matrix_text", "show", "SlideComparison", "compare_with_slide", "printed_decimals"]
+__all__ = [
+    "fmt",
+    "csv_number",
+    "matrix_text",
+    "show",
+    "SlideComparison",
+    "compare_with_slide",
+    "printed_decimals",
+    "html_table",
+    "HTML_DIFFERS_STYLE",
+]
 
 
 def fmt(value: float, decimals: int = 4) -> str:
@@ -99,12 +111,26 @@ class SlideComparison:
         """True when every entry agrees with the slide at the slide's precision."""
         return bool(self.agrees.all())
 
-    def __repr__(self) -> str:
-        head = ("entry", "computed", "slide", "difference", "")
-        body = []
+    def formatted_rows(self) -> list[tuple[str, str, str, str, bool]]:
+        """The rows as shown: label, computed and difference with two more decimals than the slide
+        prints, the slide's text exactly as printed, and whether the entry agrees."""
+        rows = []
         for label, c, p, d, ok in self.rows:
             dec = printed_decimals(p)
-            body.append((label, fmt(c, dec + 2), p, fmt(d, dec + 2), "" if ok else "<- differs"))
+            rows.append((str(label), fmt(c, dec + 2), str(p), fmt(d, dec + 2), bool(ok)))
+        return rows
+
+    @property
+    def summary(self) -> str:
+        """The closing sentence of the table: all agree, or how many entries differ."""
+        n_bad = int((~self.agrees).sum())
+        if n_bad == 0:
+            return "all entries agree with the slide at its printed precision"
+        return f"{n_bad} of {len(self.rows)} entries differ from the slide at its printed precision"
+
+    def __repr__(self) -> str:
+        head = ("entry", "computed", "slide", "difference", "")
+        body = [(lab, c, p, d, "" if ok else "<- differs") for lab, c, p, d, ok in self.formatted_rows()]
         widths = [max(len(str(r[i])) for r in [head] + body) for i in range(5)]
         lines = [self.title] if self.title else []
         lines.append("  ".join(str(h).ljust(w) for h, w in zip(head, widths)).rstrip())
@@ -114,13 +140,60 @@ class SlideComparison:
                     [r[0].ljust(widths[0])] + [str(v).rjust(w) for v, w in zip(r[1:4], widths[1:4])] + [r[4]]
                 ).rstrip()
             )
-        n_bad = int((~self.agrees).sum())
-        lines.append(
-            "all entries agree with the slide at its printed precision"
-            if n_bad == 0
-            else f"{n_bad} of {len(self.rows)} entries differ from the slide at its printed precision"
-        )
+        lines.append(self.summary)
         return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        """The comparison as an HTML table (Jupyter and the book); entries that differ from the slide
+        carry the class ``differs`` and an inline highlight, so the table reads the same without the
+        book's stylesheet."""
+        return html_table(self)
+
+
+HTML_DIFFERS_STYLE = "background-color:#fde2e1;color:#8b0000;font-weight:bold"
+"""Inline style of a cell that differs from the slide (kept in the HTML, so no stylesheet is needed)."""
+
+_HEAD = ("entry", "computed", "slide", "difference")
+_NUM = "text-align:right;font-family:monospace;white-space:nowrap"
+
+
+def html_table(comparison: SlideComparison) -> str:
+    """The HTML form of a :class:`SlideComparison` (what its ``_repr_html_`` returns).
+
+    One row per entry: the label, the computed value and the difference with two more decimals
+    than the slide prints, the slide's value as printed; the computed and slide cells of an entry
+    that differs carry ``class="differs"`` and :data:`HTML_DIFFERS_STYLE`. Deterministic text.
+
+    Examples
+    --------
+    >>> t = compare_with_slide([0.09301, -0.009934], ["0.0930", "-0.00999"], labels=["L1", "L5"])
+    >>> out = html_table(t)
+    >>> out.count('class="differs"'), "<td style" in out, "-0.00999" in out
+    (2, True, True)
+    """
+    esc = html.escape
+    head = "".join(f'<th style="text-align:{a}">{h}</th>' for h, a in zip(_HEAD, ("left", "right", "right", "right")))
+    lines = ['<table class="photolib-slide-comparison" style="border-collapse:collapse">']
+    if comparison.title:
+        lines.append(f'<caption style="text-align:left;font-weight:bold">{esc(comparison.title)}</caption>')
+    lines.append(f"<thead><tr>{head}<th></th></tr></thead>")
+    lines.append("<tbody>")
+    for label, c, p, d, ok in comparison.formatted_rows():
+        mark = "" if ok else ' class="differs"'
+        hl = "" if ok else ";" + HTML_DIFFERS_STYLE
+        cells = [
+            f'<td style="text-align:left;font-family:monospace">{esc(label)}</td>',
+            f'<td{mark} style="{_NUM}{hl}">{esc(c)}</td>',
+            f'<td{mark} style="{_NUM}{hl}">{esc(p)}</td>',
+            f'<td style="{_NUM}">{esc(d)}</td>',
+            f"<td>{'' if ok else '&larr; differs'}</td>",
+        ]
+        row_class = "" if ok else ' class="differs-row"'
+        lines.append(f"<tr{row_class}>" + "".join(cells) + "</tr>")
+    lines.append("</tbody>")
+    lines.append(f'<tfoot><tr><td colspan="5" style="text-align:left">{esc(comparison.summary)}</td></tr></tfoot>')
+    lines.append("</table>")
+    return "\n".join(lines)
 
 
 def compare_with_slide(
