@@ -82,6 +82,7 @@ from .rectify import (  # isort: skip
     rectify_object_space,
     relief_displacement,
 )
+from .rectify_control import rectify_with_dlt, rectify_with_homography  # isort: skip
 from .visibility import hidden_from_camera  # isort: skip
 from .ortho import orthophoto  # isort: skip
 from .mosaic import mosaic, ortho_difference  # isort: skip
@@ -179,6 +180,8 @@ __all__ = [
     "resample",
     "rectify_image_space",
     "rectify_object_space",
+    "rectify_with_homography",
+    "rectify_with_dlt",
     "orthophoto",
     "mosaic",
     "ortho_difference",

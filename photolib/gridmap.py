@@ -42,7 +42,7 @@ import numpy.typing as npt
 from ._blocks import block_imap, block_starts
 from ._checks import instance_of
 from .atomic import transaction
-from .collinearity import collinearity_offsets, depth
+from .collinearity import collinearity, collinearity_offsets, depth
 from .dem import DEM
 from .errors import InputError
 from .grid import Georeference
@@ -67,6 +67,10 @@ __all__ = [
     "code_counts",
     "PlaneHeights",
     "DemHeights",
+    "CollinearityProjection",
+    "HomographyProjection",
+    "DltProjection",
+    "Projection",
     "GridMapper",
     "map_grid",
 ]
@@ -207,6 +211,113 @@ class DemHeights:
 
 
 # --------------------------------------------------------------------------- #
+# Projections: ground -> photo (mm) for the engine
+# --------------------------------------------------------------------------- #
+
+
+class CollinearityProjection:
+    """The collinearity equations of a photo (known orientation) as the engine's projection.
+
+    Methods: ``grid(X, Y, Z) -> (x, y)`` (mm, float32, (rows, cols)), ``behind(X, Y, Z)`` (bool),
+    ``in_front(box)`` (all points (n, 3) in front) and ``point(g) -> (2,)`` (float64, one cell).
+    ``fill_height`` (m) is used for cells without a terrain height.
+    """
+
+    def __init__(self, photo: Photo) -> None:
+        self.photo = instance_of(photo, Photo)
+        self.fill_height = photo.Z0 - 1.0
+
+    def grid(self, X: np.ndarray, Y: np.ndarray, Z: float | np.ndarray) -> tuple:
+        """Photo coordinates (x, y), mm, float32 (rows, cols), of the cells (X (cols,), Y (rows,), Z)."""
+        return collinearity_grid(self.photo, X, Y, Z)
+
+    def behind(self, X: np.ndarray, Y: np.ndarray, Z: float | np.ndarray) -> np.ndarray:
+        """Boolean (rows, cols): cells behind the camera."""
+        dX, dY = (X - self.photo.X0)[None, :], (Y - self.photo.Y0)[:, None]
+        m = self.photo.M[2]
+        return (m[0] * dX + m[1] * dY + m[2] * (np.asarray(Z, dtype=float) - self.photo.Z0)) >= 0
+
+    def in_front(self, box: np.ndarray) -> bool:
+        """True when every point of ``box`` (n, 3), m, lies in front of the camera."""
+        return bool(np.all(depth(self.photo, box) < 0))
+
+    def point(self, g: np.ndarray) -> np.ndarray:
+        """Photo coordinates (2,), mm, of one ground point (3,), m, in float64."""
+        return collinearity(self.photo, g, check=False)
+
+
+class _PlaneProjection:
+    """A projective map of homogeneous ground coordinates to the photo, 3 x k matrix ``P``:
+    (x, y, 1) ~ P (X, Y, [Z,] 1); in front where the third component has the sign it has at ``front``."""
+
+    def __init__(self, P: np.ndarray, front: np.ndarray) -> None:
+        self.P = np.asarray(P, dtype=float)
+        self.fill_height = float(front[-1]) if front.size == 3 else 0.0
+        self.sign = float(np.sign(self._h(front[None, :])[..., 2]).item()) or 1.0
+
+    def _h(self, g: np.ndarray) -> np.ndarray:
+        g = g[..., : self.P.shape[1] - 1]
+        return g @ self.P[:, :-1].T + self.P[:, -1]
+
+    def _cells(self, X: np.ndarray, Y: np.ndarray, Z: float | np.ndarray) -> np.ndarray:
+        shape = (Y.size, X.size)
+        Zs = np.broadcast_to(np.asarray(Z, dtype=float), shape)
+        return np.stack(np.broadcast_arrays(X[None, :].astype(float), Y[:, None].astype(float), Zs), axis=-1)
+
+    def grid(self, X: np.ndarray, Y: np.ndarray, Z: float | np.ndarray) -> tuple:
+        """Photo coordinates (x, y), mm, float32 (rows, cols), of the cells (X (cols,), Y (rows,), Z)."""
+        h = self._h(self._cells(X, Y, Z))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return (h[..., 0] / h[..., 2]).astype(np.float32), (h[..., 1] / h[..., 2]).astype(np.float32)
+
+    def behind(self, X: np.ndarray, Y: np.ndarray, Z: float | np.ndarray) -> np.ndarray:
+        """Boolean (rows, cols): cells on the other side of the horizon (the denominator's sign flips)."""
+        return self.sign * self._h(self._cells(X, Y, Z))[..., 2] <= 0
+
+    def in_front(self, box: np.ndarray) -> bool:
+        """True when every point of ``box`` (n, 3), m, is on the photo's side of the horizon."""
+        return bool(np.all(self.sign * self._h(np.asarray(box, dtype=float))[..., 2] > 0))
+
+    def point(self, g: np.ndarray) -> np.ndarray:
+        """Photo coordinates (2,), mm, of one ground point (3,), m, in float64."""
+        h = self._h(np.asarray(g, dtype=float))
+        return h[:2] / h[2]
+
+
+class HomographyProjection(_PlaneProjection):
+    """A plane homography ground (X, Y m) -> photo (x, y mm) as the engine's projection (Z is ignored).
+
+    Parameters
+    ----------
+    image_to_ground : ndarray, shape (3, 3)
+        H with (X, Y, 1) ~ H (x, y, 1), as :func:`photolib.homography.projective_transformation` fits it.
+    front : ndarray, shape (2,) or (3,)
+        A ground point the photo sees (e.g. where the principal point maps to), m.
+    """
+
+    def __init__(self, image_to_ground: npt.ArrayLike, front: npt.ArrayLike) -> None:
+        super().__init__(np.linalg.inv(np.asarray(image_to_ground, dtype=float)), np.asarray(front, dtype=float))
+
+
+class DltProjection(_PlaneProjection):
+    """The DLT x = (L1 X + L2 Y + L3 Z + L4) / (L9 X + L10 Y + L11 Z + 1), y likewise, as the engine's projection.
+
+    Parameters
+    ----------
+    matrix : ndarray, shape (3, 4)
+        [[L1..L4], [L5..L8], [L9, L10, L11, 1]] (:attr:`photolib.dlt.DltParameters.matrix`).
+    front : ndarray, shape (3,)
+        A ground point in front of the camera (e.g. the centroid of the GCPs), m.
+    """
+
+    def __init__(self, matrix: npt.ArrayLike, front: npt.ArrayLike) -> None:
+        super().__init__(np.asarray(matrix, dtype=float), np.asarray(front, dtype=float))
+
+
+Projection = CollinearityProjection | HomographyProjection | DltProjection
+
+
+# --------------------------------------------------------------------------- #
 # The engine
 # --------------------------------------------------------------------------- #
 
@@ -229,11 +340,14 @@ class GridMapper:
         ``(X, Y, r0, r1) -> float or (nb, nc) array`` (NaN: no height), with ``z_range``.
     occlusion : callable, optional
         ``(X, Y, Z, rows, cols, candidates) -> hidden (nb, nc)``, for the cells still valid.
+    projection : CollinearityProjection, HomographyProjection or DltProjection, optional
+        Ground -> photo (mm); default the collinearity equations of ``photo`` (which may then be None
+        when a projection fitted to GCPs is given).
     """
 
     def __init__(
         self,
-        photo: Photo,
+        photo: Photo | None,
         sensor: Sensor,
         image: npt.ArrayLike,
         georef: Georeference,
@@ -242,7 +356,9 @@ class GridMapper:
         invalid: npt.ArrayLike | None,
         heights: PlaneHeights | DemHeights,
         occlusion: _OcclusionTest | None = None,
+        projection: Projection | None = None,
     ) -> None:
+        self.projection = CollinearityProjection(photo) if projection is None else projection
         self.photo, self.sensor, self.image, self.src = photo, sensor, np.asarray(image), as_bands(image)
         self.grey = np.ndim(image) == 2
         self.georef, self.method, self.nodata = georef, method, nodata
@@ -257,7 +373,7 @@ class GridMapper:
         xmin, ymin, xmax, ymax = self.georef.bounds
         zs = self.heights.z_range
         box = np.array([[x, y, z] for x in (xmin, xmax) for y in (ymin, ymax) for z in zs], dtype=float)
-        return bool(np.all(depth(self.photo, box) < 0))
+        return self.projection.in_front(box)
 
     def block(self, r0: int, r1: int) -> tuple[np.ndarray, np.ndarray]:
         """Values (nb, nc, bands) and codes (nb, nc) of grid rows r0:r1."""
@@ -268,15 +384,13 @@ class GridMapper:
             no_height = np.isnan(Z)
             if no_height.any():
                 codes[no_height] = NO_HEIGHT
-                Z = np.where(no_height, np.float32(self.photo.Z0 - 1.0), Z)
-        x, y = collinearity_grid(self.photo, X, Y, Z)
+                Z = np.where(no_height, np.float32(self.projection.fill_height), Z)
+        x, y = self.projection.grid(X, Y, Z)
+        if not self.in_front:
+            behind = self.projection.behind(X, Y, Z)
+            x, y = np.where(behind, np.float32(0.0), x), np.where(behind, np.float32(0.0), y)
         rows, cols = self.sensor.photo_to_pixel(x, y)
         if not self.in_front:
-            dX = (X - self.photo.X0)[None, :]
-            dY = (Y - self.photo.Y0)[:, None]
-            dZ = np.asarray(Z, dtype=float) - self.photo.Z0
-            m = self.photo.M[2]
-            behind = (m[0] * dX + m[1] * dY + m[2] * dZ) >= 0
             rows = np.where(behind, np.float32(-1e6), rows)
         values, ok = resample(self.src, rows, cols, self.method, invalid=self.invalid)
         inside = self.sensor.inside(rows, cols)

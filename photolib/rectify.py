@@ -52,7 +52,7 @@ from scipy import ndimage
 
 from ._blocks import block_starts
 from ._checks import finite_number, instance_of, number
-from .collinearity import collinearity, inverse_collinearity
+from .collinearity import inverse_collinearity
 from .errors import BehindCameraError, InputError
 from .grid import Bounds, Georeference, check_bounds
 from .gridmap import (
@@ -62,6 +62,7 @@ from .gridmap import (
     VALID,
     GridMapper,
     PlaneHeights,
+    Projection,
     check_inputs,
     check_nodata,
     fill_nodata,
@@ -553,7 +554,13 @@ class Rectification:
     path : pathlib.Path or None
         The GeoTIFF written, if any.
     photo, sensor, source
-        For :meth:`trace`: the orientation, the sensor and the photo's pixels.
+        For :meth:`trace`: the orientation (None when rectified with a homography or DLT fitted to
+        GCPs), the sensor and the photo's pixels.
+    projection
+        Ground -> photo of the run (:class:`photolib.gridmap.CollinearityProjection`,
+        :class:`~photolib.gridmap.HomographyProjection` or :class:`~photolib.gridmap.DltProjection`).
+    dem : DEM or None
+        The terrain the cells' heights come from (None: the plane ``height``).
     """
 
     image: np.ndarray
@@ -570,6 +577,8 @@ class Rectification:
     photo: Photo = field(default=None, repr=False)
     sensor: Sensor = field(default=None, repr=False)
     source: np.ndarray = field(default=None, repr=False)
+    projection: Projection = field(default=None, repr=False)
+    dem: DEM = field(default=None, repr=False)
 
     @property
     def valid(self) -> np.ndarray | None:
@@ -577,8 +586,8 @@ class Rectification:
         return None if self.codes is None else self.codes == VALID
 
     def height_at(self, X: float, Y: float) -> float:
-        """The height of the cell centre (X, Y) used in the rectification, m: the plane's."""
-        return self.height
+        """The height of the cell centre (X, Y) used in the rectification, m: the plane's (or the DEM's, bilinear)."""
+        return self.height if self.dem is None else float(self.dem.height(X, Y))
 
     def trace(self, row: int, col: int) -> CellTrace:
         """Recompute the lecture's steps for one cell with the float64 public functions.
@@ -596,7 +605,7 @@ class Rectification:
         X, Y = self.georef.xy_of(row, col)
         Z = self.height_at(X, Y)
         g = np.array([X, Y, Z], dtype=float)
-        xy = collinearity(self.photo, g, check=False)
+        xy = self.projection.point(g)
         pr, pc = self.sensor.photo_to_pixel(xy[0], xy[1])
         value, ok = resample(self.source, np.array([pr]), np.array([pc]), self.resampling)
         code = int(self.codes[row, col]) if self.codes is not None else (VALID if ok[0] else OUTSIDE)
@@ -620,6 +629,7 @@ class Rectification:
             photo=mapper.photo,
             sensor=mapper.sensor,
             source=mapper.image,
+            projection=mapper.projection,
             **fields,
         )
 

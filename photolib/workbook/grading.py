@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .exercises import (
+    check_collinearity_steps,
+    check_dlt_steps,
     check_dlt_vs_collinearity,
     check_exercise_5_1,
     check_exercise_5_2,
@@ -38,9 +40,13 @@ __all__ = ["GRADED", "COLUMNS", "Graded", "collect_answers", "grade_notebook", "
 
 #: Per notebook: the exercises (name, the answer variable, the check).
 GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...]] = {
-    "02_intersection_dlt.ipynb": (("5.1", "answers_dlt", check_exercise_5_1),),
+    "02_intersection_dlt.ipynb": (
+        ("5.1", "answers_dlt", check_exercise_5_1),
+        ("5.1-steps", "answers_dlt_steps", check_dlt_steps),
+    ),
     "03_intersection_collinearity.ipynb": (
         ("5.2", "answers_col", check_exercise_5_2),
+        ("5.2-steps", "answers_col_steps", check_collinearity_steps),
         ("5.2b", "differences", check_dlt_vs_collinearity),
     ),
     "05_monoplotting_dem.ipynb": (("monoplot", "answers_mono", check_exercise_monoplot),),

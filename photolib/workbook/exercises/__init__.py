@@ -13,6 +13,7 @@ M^T belongs) -- gives a hint. It never prints the correct answer.
 - :mod:`~photolib.workbook.exercises.feedback`: the report classes and what every check shares;
 - :mod:`~photolib.workbook.exercises.mistakes`: the typical mistakes, made on purpose to recognise them;
 - :mod:`~photolib.workbook.exercises.dlt_collinearity`: exercise 5.1 / 5.2 (notebooks 02, 03);
+- :mod:`~photolib.workbook.exercises.intersection_steps`: the steps of Examples 1 and 2 for point 1 (notebooks 02, 03);
 - :mod:`~photolib.workbook.exercises.monoplot`: monoplotting with the DEM (notebook 05);
 - :mod:`~photolib.workbook.exercises.rectification`: the corners on the mean-height plane (notebook 06);
 - :mod:`~photolib.workbook.exercises.orthophoto`: one orthophoto cell into the photo (notebook 07);
@@ -32,6 +33,12 @@ from .dlt_collinearity import (
     check_points,
 )
 from .feedback import ExerciseReport, ItemizedReport, PointFeedback, feedback_mode, set_feedback_mode
+from .intersection_steps import (
+    COLLINEARITY_STEPS_TOLERANCE,
+    DLT_STEPS_TOLERANCE,
+    check_collinearity_steps,
+    check_dlt_steps,
+)
 from .monoplot import MONOPLOT_DEM, check_exercise_monoplot
 from .orthophoto import ORTHO_CELL_EXERCISE, check_exercise_ortho_cell
 from .real_photos import REAL_PHOTOS_EXERCISE, check_exercise_real_photos
@@ -58,6 +65,11 @@ __all__ = [
     "check_exercise_5_1",
     "check_exercise_5_2",
     "check_dlt_vs_collinearity",
+    # the steps of Examples 1 and 2 (notebooks 02, 03)
+    "DLT_STEPS_TOLERANCE",
+    "check_dlt_steps",
+    "COLLINEARITY_STEPS_TOLERANCE",
+    "check_collinearity_steps",
     # feedback modes ("self-study" says how far off; "graded" only right / wrong / which step)
     "feedback_mode",
     "set_feedback_mode",

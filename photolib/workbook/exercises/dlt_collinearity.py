@@ -37,6 +37,7 @@ from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, unit
 __all__ = [
     "EXERCISE_POINTS",
     "INTERSECTION_HINTS",
+    "INTERSECTION_MISTAKES",
     "check_points",
     "check_exercise_5_1",
     "check_exercise_5_2",
@@ -99,7 +100,7 @@ def _rounded_dlt(photos: list, xy: np.ndarray) -> tuple[list, np.ndarray]:
 
 
 #: The typical mistakes: (hint key, what they do to the photos and the image coordinates (N, 2 photos, 2)).
-_MISTAKES: tuple[tuple[str, Mistake], ...] = (
+INTERSECTION_MISTAKES: tuple[tuple[str, Mistake], ...] = (
     ("radians", lambda photos, xy: ([as_radians_mistake(p) for p in photos], xy)),
     ("swapped", lambda photos, xy: (photos, xy[:, ::-1])),
     ("transposed", lambda photos, xy: ([transposed_mistake(p) for p in photos], xy)),
@@ -120,7 +121,7 @@ def _mistake_solutions(photos: list[Photo], xy: np.ndarray, solve: Callable) -> 
     program does not refuse a point behind the cameras as photolib does, so neither do these solutions.
     """
     variants = []
-    for key, make in _MISTAKES:
+    for key, make in INTERSECTION_MISTAKES:
         for how in ("collinearity", "dlt"):
             try:
                 with np.errstate(all="ignore"):

@@ -28,7 +28,7 @@ from photolib import (
 
 from ..datasets import data_path
 from ..scene import scene_photo
-from .feedback import ExerciseReport, PointFeedback, missing, same_status
+from .feedback import ExerciseReport, PointFeedback, feedback_mode, missing, same_status
 
 __all__ = [
     "RESECTION_EXERCISE_PHOTO",
@@ -159,6 +159,7 @@ def _resection_variants() -> list[tuple[str, Camera, np.ndarray, np.ndarray]]:
         ("y down", camera, np.column_stack([x, -y]), ground),
         ("half pixel", camera, np.column_stack([(c - W / 2) * p, (H / 2 - r) * p]), ground),
         ("no principal point", Camera(0.0, 0.0, camera.f, name=camera.name), xy, ground),
+        ("pp sign", Camera(-camera.x0, -camera.y0, camera.f, name=camera.name), xy, ground),
         ("swapped XY", camera, xy, ground[:, [1, 0, 2]]),
         ("paired by position", camera, xy[order], ground),
     ]
@@ -184,6 +185,17 @@ _RESECTION_HINTS = {
     "y = (H/2 - row - 0.5) p (sensor.pixel_to_photo does this)",
     "no principal point": "the principal point is missing: the collinearity equations use x - x0 and y - y0 with the "
     "camera's x0 = {x0:g} mm, y0 = {y0:g} mm (pass the exercise's camera)",
+    "pp sign": "the sign of the principal point: the collinearity equations use x - x0 and y - y0 with the camera's "
+    "x0 = {x0:g} mm, y0 = {y0:g} mm: subtract them, do not add them",
+    "signs": "flipped angle signs ({names} with the wrong sign): the lecture's M = R3(kappa) R2(phi) R1(omega) has "
+    "R1 = [[1, 0, 0], [0, cos, sin], [0, -sin, cos]], R2 = [[cos, 0, -sin], [0, 1, 0], [sin, 0, cos]], "
+    "R3 = [[cos, sin, 0], [-sin, cos, 0], [0, 0, 1]]: check the signs of the sines, and that you report the "
+    "angles of M (ground -> image), not of R = M^T",
+    "kappa180": "kappa is 180 deg off: your image axes are turned by half a turn (x must point right and y up: "
+    "x = (col + 0.5 - W/2) p, y = (H/2 - row - 0.5) p), or the iteration started from a kappa on the other side; "
+    "start kappa from a 2D similarity transformation of the image to the ground coordinates",
+    "rounded": "your answer is rounded too coarsely: the tolerance is {at:g} deg for the angles and {ct:g} m for the "
+    "centre, so give the angles to 0.001 deg and the centre to 0.01 m",
     "swapped XY": "X and Y of the GCPs are swapped: X is the easting (first ground coordinate), Y the northing",
     "paired by position": "image and ground coordinates are paired by position, not by GCP id: the measurements are "
     "listed in the order they were measured, not in the order of the control points; look "
@@ -337,8 +349,9 @@ def check_exercise_resection(
     typical mistake turns them (found by a Gauss-Newton step from the answer that is practically
     zero) -- names the mistake: angles in radians, image coordinates in pixels (or raw, with rows
     going down, row and column swapped, y pointing down, half a pixel off), the principal point
-    forgotten, X and Y swapped, GCPs paired by position instead of by id, a GCP left out, the true
-    orientation copied from the project file, another local minimum. The correct answer is never printed.
+    forgotten or added, X and Y swapped, GCPs paired by position instead of by id, a GCP left out, the true
+    orientation copied from the project file, another local minimum; and from the answer itself: angle
+    signs flipped, kappa 180 deg off, an answer rounded too coarsely. The correct answer is never printed.
 
     Parameters
     ----------
@@ -374,7 +387,7 @@ def check_exercise_resection(
     report = ResectionReport(title, _grade_parts(angles, centre, ref, angle_tolerance, centre_tolerance))
     if report.all_correct or angles is None or centre is None:
         return report
-    report.hint = _resection_hint(angles, centre, angle_tolerance, centre_tolerance)
+    report.hint = _resection_hint(angles, centre, ref, angle_tolerance, centre_tolerance)
     return report
 
 
@@ -398,8 +411,44 @@ def _mistake_hint(angles: np.ndarray, centre: np.ndarray, tol: np.ndarray) -> st
     return None
 
 
-def _resection_hint(angles: np.ndarray, centre: np.ndarray, angle_tolerance: float, centre_tolerance: float) -> str:
-    """The hint for a complete but wrong answer (angles deg, centre m)."""
+def _angle_hint(angles: np.ndarray, ref: np.ndarray, tol: float) -> str | None:
+    """The hint when the angles are the reference's with some signs flipped, or kappa + 180 deg (angles deg, ref rad)."""
+    right = np.degrees(ref[:3])
+    if np.abs(_wrap_deg(angles - right - [0.0, 0.0, 180.0])).max() <= tol:
+        return _RESECTION_HINTS["kappa180"]
+    for signs in ((-1, -1, -1), (-1, 1, 1), (1, -1, 1), (1, 1, -1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1)):
+        if np.abs(_wrap_deg(angles - np.array(signs) * right)).max() <= tol:
+            names = ", ".join(n for n, s in zip(_ANGLE_KEYS, signs) if s < 0)
+            return _RESECTION_HINTS["signs"].format(names=names)
+    return None
+
+
+def _decimals(v: float) -> int:
+    """The decimals a number was given with (0..6; 7 when it has more)."""
+    return next((d for d in range(7) if abs(v - round(v, d)) <= 1e-9 * max(1.0, abs(v))), 7)
+
+
+def _rounding_hint(angles: np.ndarray, centre: np.ndarray, ref: np.ndarray, tolerances: tuple) -> str | None:
+    """The hint when the answer is the reference rounded to the decimals it was given with (and more coarsely than asked).
+
+    Not in the graded mode: there it would tell how close the answer is (an oracle, digit by digit).
+    """
+    if feedback_mode() == "graded":
+        return None
+    given = np.concatenate([angles, centre])
+    right = np.concatenate([np.degrees(ref[:3]), ref[3:]])
+    steps = np.array([0.5 * 10.0 ** -_decimals(v) for v in given])
+    diff = np.abs(np.concatenate([_wrap_deg(angles - right[:3]), centre - right[3:]]))
+    if np.all(diff <= steps * 1.001 + 1e-12) and np.any(steps > 0.5e-7):
+        return _RESECTION_HINTS["rounded"].format(at=tolerances[0], ct=tolerances[1])
+    return None
+
+
+def _resection_hint(
+    angles: np.ndarray, centre: np.ndarray, ref: np.ndarray, angle_tolerance: float, centre_tolerance: float
+) -> str:
+    """The hint for a complete but wrong answer (angles deg, centre m; ref: the least-squares solution, rad and m)."""
+    tolerances = (angle_tolerance, centre_tolerance)
     _, ground, rc, _, sensor, camera = _resection_exercise_tables()
     truth = load_project(data_path("scene.json")).photos[RESECTION_EXERCISE_PHOTO]
     # a mistake is recognised more tightly than an answer is accepted (the accepted rounding is far coarser)
@@ -407,6 +456,9 @@ def _resection_hint(angles: np.ndarray, centre: np.ndarray, angle_tolerance: flo
     d_truth = np.abs(_wrap_deg(angles - np.array(truth.angles_deg)))
     if d_truth.max() <= angle_tolerance and np.linalg.norm(centre - truth.centre) <= centre_tolerance:
         return _RESECTION_HINTS["truth"]
+    hint = _angle_hint(angles, ref, tolerances[0]) or _rounding_hint(angles, centre, ref, tolerances)
+    if hint is not None:
+        return hint
     tol = np.concatenate([np.full(3, np.radians(angle_tolerance)), np.full(3, centre_tolerance)])
     hint = _mistake_hint(angles, centre, tol)
     if hint is not None:
@@ -425,5 +477,6 @@ def _resection_hint(angles: np.ndarray, centre: np.ndarray, angle_tolerance: flo
         )
     return (
         f"your orientation fits the GCPs (RMS residual {rms:.3g} mm) but is not their least-squares solution: "
-        "use all GCPs with equal weights and iterate until the corrections are negligible"
+        "iterate until the corrections are negligible, with all GCPs at equal weights, the calibrated camera "
+        "(x - x0, y - y0) and the image coordinates in mm; give the angles to 0.001 deg and the centre to 0.01 m"
     )
