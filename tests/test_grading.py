@@ -51,19 +51,19 @@ def test_solutions_get_full_marks(graded):
     _, rows, failed = graded
     assert failed == []
     score, top = _total(rows, "right")
-    assert top == 21 and score == top, [r for r in rows if r["student"] == "right" and not r["score"]]
+    assert top == 35 and score == top, [r for r in rows if r["student"] == "right" and not r["score"]]
 
 
 @pytest.mark.parametrize("student", ["blank", "faker"])
 def test_untouched_and_faked_copies_get_zero(graded, student):
     _, rows, _ = graded
-    assert _total(rows, student) == (0, 21)
+    assert _total(rows, student) == (0, 35)
     assert all(r["feedback"] == "not attempted" for r in rows if r["student"] == student)
 
 
 def test_rows_name_every_item(graded):
     _, rows, _ = graded
-    assert {r["exercise"] for r in rows} == {"5.1", "5.2", "5.2b"}
+    assert {r["exercise"] for r in rows} == {"5.1", "5.1-steps", "5.2", "5.2-steps", "5.2b"}
     assert {r["item"] for r in rows if r["exercise"] == "5.1"} == {f"point {p}" for p in "2345678"}
 
 
@@ -94,7 +94,7 @@ def test_command_csv_and_exit_status(tmp_path):
     with out.open(encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["student", "notebook", "exercise", "item", "score", "max_score", "feedback"]
-    assert len(rows) == 7
+    assert len(rows) == 11
     assert rows[0]["item"] == "point 2" and rows[0]["score"] == "0" and rows[0]["feedback"].startswith("wrong")
     assert "off by" not in "".join(r["feedback"] for r in rows)
 
