@@ -6,18 +6,13 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import run
 from reference import intersect_lsq
 
 from photolib.cli import main
 from photolib.workbook.datasets import data_path
 
 LECTURE = json.loads(data_path("lecture5.json").read_text())
-
-
-def run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    code = main(argv, stdout=out, stderr=err)
-    return code, out.getvalue(), err.getvalue()
 
 
 def write(tmp_path, doc, name="p.json"):

@@ -1,4 +1,3 @@
-import io
 import json
 import subprocess
 import sys
@@ -6,6 +5,7 @@ import sys
 import numpy as np
 import pytest
 import tifffile
+from cli_run import run
 
 from photolib.cli import main
 from photolib.dem import DEM
@@ -19,12 +19,6 @@ from photolib.workbook.scene import load_scene
 
 SCENE_FILE = data_path("scene.json")
 DEM_ASC = str(data_path("terrain_dem.asc"))
-
-
-def run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    code = main([str(a) for a in argv], stdout=out, stderr=err)
-    return code, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import run
 from printed import mismatches
 
 from photolib.cli import main
@@ -18,12 +19,6 @@ from photolib.workbook.datasets import data_path
 
 CAM = {"x0": 0.008, "y0": -0.012, "f": 152.14}
 TRUTH = Photo(Camera(**CAM), 1.5, -2.0, 100.0, 1000.0, 2000.0, 1600.0, unit="deg")
-
-
-def run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    code = main(argv, stdout=out, stderr=err)
-    return code, out.getvalue(), err.getvalue()
 
 
 def tables(text):

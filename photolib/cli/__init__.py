@@ -80,6 +80,10 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
+    def error(self, message: str) -> None:
+        """A usage error in two lines (not the whole usage), exit status 2."""
+        self.exit(EXIT_UNUSABLE, f"{self.prog}: error: {message}\nsee: {self.prog} --help\n")
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser of the command line, with a sub-parser per entry of :data:`COMMANDS`."""

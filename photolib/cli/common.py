@@ -1,9 +1,10 @@
 """What every command of the command line shares.
 
 The exit codes, the :class:`Command` entry of the command table, the argparse number types
-(built on :mod:`photolib._checks`), the one way to open a project file and select a photo in
-it, the CSV input and output, and the error boundary that turns a :class:`~photolib.PhotolibError`
-into a plain message on stderr and exit status 2.
+(built on :mod:`photolib._checks`), the options checked once before any work
+(:func:`check_options`), the one way to open a project file and select a photo in it, the
+output of the results, and the error boundary (:func:`run_command`): whatever goes wrong
+becomes one or two plain lines on stderr and exit status 2, never a traceback.
 
 >>> import io
 >>> out, err = io.StringIO(), io.StringIO()
@@ -27,12 +28,13 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-import numpy as np
-
-from photolib import InputError, PhotolibError, Project, ProjectFileError, load_project
-from photolib._checks import finite_number, positive_number
+from photolib import InputError, PhotolibError, Project, ProjectFileError
+from photolib._checks import finite_number, positive_number, shorten
 from photolib.adjustment import DEFAULT_SIGMA0_MM
 from photolib.report import csv_number
+
+from .project import Observations, read_project
+from .tables import Table, write_table
 
 __all__ = [
     "EXIT_OK",
@@ -42,12 +44,14 @@ __all__ = [
     "positive_float",
     "finite_float",
     "add_sigma0_argument",
+    "check_options",
     "naming_file",
+    "reading",
     "load_photo",
-    "PointTable",
-    "read_points_csv",
+    "load_project_file",
     "cells",
     "write_results",
+    "plain",
     "run_command",
 ]
 
@@ -58,8 +62,11 @@ EXIT_FAILED = 1
 #: The input cannot be used at all (one or two plain lines on stderr, never a traceback).
 EXIT_UNUSABLE = 2
 
+#: The longest message line written on stderr (longer ones are cut).
+MESSAGE_LIMIT = 400
 
-# --------------------------------------------------------------------------- argument types
+
+# --------------------------------------------------------------------------- argument types and checks
 
 
 def positive_float(text: str) -> float:
@@ -98,7 +105,32 @@ def add_sigma0_argument(p: argparse.ArgumentParser, scales: str) -> None:
     )
 
 
-# --------------------------------------------------------------------------- the project file
+#: The options that must be positive and finite, with their units.
+_POSITIVE = (("tol", "m"), ("sigma0", "mm"), ("threshold", "mm"))
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Check the numeric options every command may have, once, before any work.
+
+    >>> check_options(argparse.Namespace(tol=float("nan"), max_iter=20))
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: --tol must be positive and finite (m), got nan
+    >>> check_options(argparse.Namespace(max_iter=0))
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: --max-iter must be at least 1, got 0
+    """
+    for name, unit in _POSITIVE:
+        value = getattr(args, name, None)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise InputError(f"--{name} must be positive and finite ({unit}), got {value}")
+    max_iter = getattr(args, "max_iter", None)
+    if max_iter is not None and max_iter < 1:
+        raise InputError(f"--max-iter must be at least 1, got {max_iter}")
+
+
+# --------------------------------------------------------------------------- reading files
 
 
 @contextlib.contextmanager
@@ -117,6 +149,34 @@ def naming_file(path: str, errors: type[Exception] | tuple[type[Exception], ...]
         raise ProjectFileError(f"{path}: {e}") from None
 
 
+@contextlib.contextmanager
+def reading(path: str | os.PathLike, what: str) -> Iterator[None]:
+    """Turn whatever a reader raises inside, other than a :class:`~photolib.PhotolibError`, into an
+    :class:`~photolib.InputError` that names the file and says what is wrong.
+
+    >>> with reading("d.tif", "the DEM"):
+    ...     raise ZeroDivisionError("division by zero")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: d.tif: cannot read the DEM (ZeroDivisionError: division by zero)
+    """
+    try:
+        yield
+    except PhotolibError:
+        raise
+    except MemoryError:
+        raise InputError(f"{path}: {what} does not fit in memory") from None
+    except RecursionError:
+        raise InputError(f"{path}: cannot read {what} (nested too deeply)") from None
+    except Exception as e:
+        raise InputError(f"{path}: cannot read {what} ({_described(e)})") from None
+
+
+def _described(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return f"{e.__class__.__name__}: {text}" if text else e.__class__.__name__
+
+
 #: What :func:`load_photo` can look up for ``--photo``.
 _PHOTO_ENTRIES: dict[str, Callable[[Project, str], Any]] = {
     "photo": Project.photo,
@@ -126,7 +186,7 @@ _PHOTO_ENTRIES: dict[str, Callable[[Project, str], Any]] = {
 
 
 def load_photo(args: argparse.Namespace, *entries: str) -> tuple[Any, ...]:
-    """The project file ``args.file`` and the entries of the photo ``args.photo`` in it.
+    """The project file ``args.file``, its image points, and the entries of the photo ``args.photo`` in it.
 
     Parameters
     ----------
@@ -139,104 +199,26 @@ def load_photo(args: argparse.Namespace, *entries: str) -> tuple[Any, ...]:
     Returns
     -------
     tuple
-        ``(project, *looked_up)``.
+        ``(project, observations, *looked_up)`` (:func:`photolib.cli.project.read_project`).
 
     Raises
     ------
     ProjectFileError
         The file cannot be used, or the photo or an entry is missing (the message names the file).
     """
-    project = load_project(args.file)
+    project, observations = load_project_file(args.file)
     with naming_file(args.file):
         found = [_PHOTO_ENTRIES[entry](project, args.photo) for entry in entries]
-    return (project, *found)
+    return (project, observations, *found)
 
 
-# --------------------------------------------------------------------------- CSV input
+def load_project_file(path: str) -> tuple[Project, Observations]:
+    """:func:`photolib.cli.project.read_project` inside the error boundary of a reader."""
+    with reading(path, "the project file"):
+        return read_project(path)
 
 
-@dataclass(frozen=True)
-class PointTable:
-    """What a CSV file of points must hold, for :func:`read_points_csv` and its messages.
-
-    Attributes
-    ----------
-    kind : str
-        What a row is, e.g. ``"point"`` or ``"GCP"``.
-    columns : tuple of str
-        The point id column first, then the number columns.
-    units : str
-        The number columns' units, for the message about a missing header.
-    strict : bool
-        Strip blanks around column names and ids; refuse an empty or repeated id.
-    """
-
-    kind: str
-    columns: tuple[str, ...]
-    units: str
-    strict: bool = False
-
-
-def read_points_csv(path: str, table: PointTable) -> tuple[list[str], np.ndarray]:
-    """The ids and the numbers of a CSV file of points with a header row.
-
-    Returns
-    -------
-    ids : list of str
-    values : ndarray, shape (N, len(table.columns) - 1)
-
-    Raises
-    ------
-    InputError
-        Missing file or columns, a non-numeric or non-finite value (with its line), not text,
-        malformed CSV, no rows; with ``table.strict`` also an empty or repeated id.
-    """
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            ids, rows = _read_rows(path, csv.DictReader(fh), table)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a text (UTF-8) CSV file") from None
-    except csv.Error as e:
-        raise InputError(f"{path}: malformed CSV ({e})") from None
-    if not ids:
-        raise InputError(f"{path}: no {table.kind}s in the CSV")
-    return ids, np.array(rows, dtype=float)
-
-
-def _read_rows(path: str, reader: csv.DictReader, table: PointTable) -> tuple[list[str], list[list[float]]]:
-    id_column, *number_columns = table.columns
-    names = reader.fieldnames or []
-    if not set(table.columns) <= {c.strip() if table.strict else c for c in names}:
-        raise InputError(
-            f"{path}: the {table.kind} CSV must have a header with the columns {','.join(table.columns)} "
-            f"({table.units}); got {','.join(names)!r}"
-        )
-    numbers = ", ".join(number_columns)
-    ids, rows = [], []
-    for line, row in enumerate(reader, start=2):
-        if table.strict:
-            row = {(k or "").strip(): v for k, v in row.items()}
-        try:
-            values = [float(row[c]) for c in number_columns]
-        except (TypeError, ValueError):
-            raise InputError(f"{path}, line {line}: {numbers} must be numbers") from None
-        if not all(math.isfinite(v) for v in values):
-            raise InputError(f"{path}, line {line}: {numbers} must be finite numbers")
-        pid = row[id_column]
-        if table.strict:
-            pid = (pid or "").strip()
-            if not pid:
-                raise InputError(f"{path}, line {line}: empty {id_column} id")
-            if pid in ids:
-                raise InputError(f"{path}, line {line}: {id_column} {pid!r} occurs twice")
-        ids.append(pid)
-        rows.append(values)
-    return ids, rows
-
-
-# --------------------------------------------------------------------------- CSV output
+# --------------------------------------------------------------------------- output
 
 
 def cells(values: Iterable[Any], decimals: int) -> list[str]:
@@ -245,16 +227,20 @@ def cells(values: Iterable[Any], decimals: int) -> list[str]:
 
 
 def write_results(
-    out: TextIO, err: TextIO, tables: Iterable[tuple[Sequence[str], Iterable[Sequence[Any]]]], failures: Iterable[str]
+    out: TextIO,
+    err: TextIO,
+    tables: Iterable[Table | tuple[Sequence[str], Iterable[Sequence[Any]]]],
+    failures: Sequence[str],
 ) -> int:
     """Write the CSV ``tables`` to ``out``, then each of the ``failures`` on ``err``; return the exit status.
 
     Parameters
     ----------
     out, err : file-like
-    tables : iterable of (header, rows)
-        Each table is its header row and its rows, with ``\\n`` line ends; one blank line between tables.
-    failures : iterable of str
+    tables : iterable of Table or (header, rows)
+        A :class:`~photolib.cli.tables.Table` of columns, or a header row and its rows of cells;
+        ``\\n`` line ends; one blank line between tables.
+    failures : sequence of str
         Messages about what could not be computed (points, GCPs), one line each.
 
     Returns
@@ -263,16 +249,19 @@ def write_results(
         :data:`EXIT_FAILED` if there was a failure, else :data:`EXIT_OK`.
     """
     writer = csv.writer(out, lineterminator="\n")
-    for k, (header, rows) in enumerate(tables):
+    for k, table in enumerate(tables):
         if k:
             out.write("\n")
-        writer.writerow(header)
-        writer.writerows(rows)
-    status = EXIT_OK
-    for message in failures:
-        print(message, file=err)
-        status = EXIT_FAILED
-    return status
+        if isinstance(table, Table):
+            write_table(out, table)
+        else:
+            header, rows = table
+            writer.writerow(header)
+            writer.writerows(rows)
+    if failures:
+        err.write("\n".join(failures) + "\n")
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 # --------------------------------------------------------------------------- commands and the error boundary
@@ -304,17 +293,41 @@ class Command:
     run: Callable[[argparse.Namespace, TextIO, TextIO], int]
 
 
-def run_command(command: Command, args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    """Run ``command``; a :class:`~photolib.PhotolibError` becomes ``error: ...`` on ``err`` and exit 2.
+def plain(message: str, limit: int = MESSAGE_LIMIT) -> str:
+    """``message`` on one line, cut to ``limit`` characters.
 
-    A closed output pipe (``python -m photolib intersect FILE | head``) stops the command quietly.
+    >>> plain("a\\n  b" + "c" * 500, 12)
+    'a bccccc ...'
+    """
+    text = " ".join(message.split())
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
+
+
+def run_command(command: Command, args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """Run ``command`` inside the error boundary: any exception becomes ``error: ...`` on ``err`` and exit 2.
+
+    A :class:`~photolib.PhotolibError` says what is wrong with the input; anything else is
+    named by its class (an unexpected failure, but still no traceback). A closed output pipe
+    (``python -m photolib intersect FILE | head``) stops the command quietly.
     """
     try:
+        check_options(args)
         return command.run(args, out, err)
     except PhotolibError as e:
-        print(f"error: {e}", file=err)
-        return EXIT_UNUSABLE
+        message = str(e)
     except BrokenPipeError:  # the reader closed the pipe (e.g. `| head`): stop quietly
         with contextlib.suppress(OSError):
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (kept open until the process exits)
         return EXIT_OK
+    except MemoryError:
+        message = "out of memory: the input is too large for this machine (use fewer points or a smaller area)"
+    except UnicodeEncodeError as e:
+        message = (
+            f"cannot write {shorten(e.object[e.start : e.end])} as {e.encoding}: the input holds text that is not valid"
+        )
+    except OSError as e:
+        message = f"{e.filename + ': ' if e.filename else ''}{e.strerror or _described(e)}"
+    except Exception as e:
+        message = f"unexpected {_described(e)}"
+    print(f"error: {plain(message)}", file=err)
+    return EXIT_UNUSABLE

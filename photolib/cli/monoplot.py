@@ -12,9 +12,11 @@ from typing import TextIO
 
 import numpy as np
 
-from photolib import Project, ProjectFileError, monoplot, read_dem
+from photolib import ProjectFileError, monoplot, read_dem
 
-from .common import Command, PointTable, cells, load_photo, read_points_csv, write_results
+from .common import Command, load_photo, reading, write_results
+from .project import Observations
+from .tables import Constant, Count, Number, PointTable, Table, Text, read_points_csv
 
 __all__ = ["COMMAND", "add_arguments", "run", "COLUMNS", "IMAGE_POINTS"]
 
@@ -38,7 +40,7 @@ stderr with the reason. Exit status: 0 all points; 1 some failed; 2 unusable inp
 
 #: CSV columns of the output.
 COLUMNS = ("point", "X", "Y", "Z", "iterations", "converged", "method")
-#: The ``--points`` CSV file.
+#: The ``--points`` CSV file (as strict as resect's ``--gcps``: ids stripped, none empty or repeated).
 IMAGE_POINTS = PointTable("point", ("point", "x", "y"), "mm")
 
 
@@ -69,28 +71,35 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``monoplot``; returns the exit status (unusable input is raised as PhotolibError)."""
-    project, photo = load_photo(args, "photo")
-    ids, xy = read_points_csv(args.points, IMAGE_POINTS) if args.points else _observations(args, project)
-    dem = read_dem(args.dem)
+    _, points, photo = load_photo(args, "photo")
+    ids, xy = read_points_csv(args.points, IMAGE_POINTS) if args.points else _observations(args, points)
+    with reading(args.dem, "the DEM"):
+        dem = read_dem(args.dem)
     kwargs = dict(tol=args.tol, interpolation=args.interpolation, errors="flag")
     if args.method == "lecture":
         kwargs.update(max_iter=args.max_iter, history=False)
     r = monoplot(photo, dem, xy, method=args.method, **kwargs)
-    table = [
-        [pid, *cells(r.ground[k], 4), str(int(r.iterations[k])), "true", r.method]
-        for k, pid in enumerate(ids)
-        if r.converged[k]
-    ]
-    failed = [f"point {pid}: {str(r.errors[k]).split(': ', 1)[-1]}" for k, pid in enumerate(ids) if not r.converged[k]]
-    return write_results(out, err, [(COLUMNS, table)], failed)
+    done = np.flatnonzero(r.converged)
+    table = Table(
+        COLUMNS,
+        [
+            Text([ids[k] for k in done.tolist()]),
+            *(Number(r.ground[done, c], 4) for c in range(3)),
+            Count(np.asarray(r.iterations)[done].astype(np.int64)),
+            Constant("true"),
+            Constant(r.method),
+        ],
+    )
+    failed = [f"point {ids[k]}: {str(r.errors[k]).split(': ', 1)[-1]}" for k in np.flatnonzero(~r.converged).tolist()]
+    return write_results(out, err, [table], failed)
 
 
-def _observations(args: argparse.Namespace, project: Project) -> tuple[list[str], np.ndarray]:
+def _observations(args: argparse.Namespace, points: Observations) -> tuple[list[str], np.ndarray]:
     """The ids and image coordinates (mm) of the project file's points observed on ``--photo``."""
-    ids = [p for p, obs in project.points.items() if args.photo in obs]
-    if not ids:
+    at, xy = points.on_photo(args.photo)
+    if not at.size:
         raise ProjectFileError(f"{args.file}: no observations on photo {args.photo!r}; give --points CSV")
-    return ids, np.array([project.points[p][args.photo] for p in ids])
+    return [points.ids[k] for k in at.tolist()], xy
 
 
 #: The ``monoplot`` entry of the command table.

@@ -3,8 +3,10 @@
 Both commands read the photo's orientation and its camera's ``"sensor"`` entry from a project
 file, read the image, and write a tiled, deflate-compressed GeoTIFF with an ESRI world file
 beside it (:func:`photolib.rectify_object_space`, :func:`photolib.orthophoto`). A one-line
-summary goes to stdout. Exit status 0 on success, 2 when the input cannot be used (one or two
-lines on stderr, never a traceback).
+summary goes to stdout. The outputs are written atomically (:mod:`photolib.cli.outputs`) and
+the grid's size is checked before the library allocates it. Exit status 0 on success, 1 when
+no cell of the output has data, 2 when the input cannot be used (one or two lines on stderr,
+never a traceback).
 """
 
 from __future__ import annotations
@@ -14,10 +16,15 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple, TextIO
 
+import numpy as np
+
 from photolib import (
     RESAMPLING,
     ImageFileError,
     InputError,
+    PhotolibError,
+    image_footprint,
+    nominal_gsd,
     orthophoto,
     read_dem,
     read_image,
@@ -25,7 +32,8 @@ from photolib import (
 )
 from photolib.grid import epsg_from_crs
 
-from .common import EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float
+from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
+from .outputs import AtomicOutputs, check_distinct, check_inputs
 
 __all__ = ["RECTIFY", "ORTHO", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
 
@@ -42,7 +50,11 @@ pixel-centre convention). With --mask, a uint8 GeoTIFF of cell codes:
   0 valid, 1 outside the photo, 2 hidden from the camera, 3 no DEM height, 4 no source data.
 
 Resampling: nearest; bilinear (default); bicubic = Keys' cubic convolution (a = -1/2).
-Exit status: 0 written; 2 the input cannot be used (message on stderr).
+Outputs are written to temporary files beside them and moved into place only when complete.
+Refused: an output (or its .tfw) that is an input or another output, before anything is read;
+a grid of more than --max-cells cells, before anything is computed.
+Exit status: 0 written; 1 written, but no cell has data (the area misses the photo);
+2 the input cannot be used (message on stderr); 130/143 interrupted (nothing replaced).
 """
 
 _RECTIFY_HELP = (
@@ -64,6 +76,10 @@ footprint on the terrain; default cell size: the nominal GSD at the mean DEM hei
 """
     + _COMMON
 )
+
+
+#: The largest output grid made without --max-cells (a 31623 x 31623 grid).
+MAX_CELLS = 1e9
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
@@ -88,6 +104,13 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--out", required=True, metavar="OUT.tif", help="output GeoTIFF (a .tfw is written beside it)")
     p.add_argument("--mask", metavar="MASK.tif", help="also write the cell codes as a uint8 GeoTIFF")
+    p.add_argument(
+        "--max-cells",
+        type=positive_float,
+        default=MAX_CELLS,
+        metavar="N",
+        help=f"refuse an output grid of more than N cells (default {MAX_CELLS:.0e})",
+    )
 
 
 def add_rectify_arguments(r: argparse.ArgumentParser) -> None:
@@ -126,12 +149,19 @@ class _Inputs(NamedTuple):
 def _inputs(args: argparse.Namespace) -> _Inputs:
     target = _check_out(args.out)
     mask = _check_out(args.mask, "mask") if args.mask else None
-    project, photo, sensor = load_photo(args, "photo", "sensor")
-    image = read_image(args.image)
+    inputs = {"the project file": args.file, "--image": args.image, "--dem": args.dem}
+    check_inputs({"--image": args.image, "--dem": args.dem})  # the project file: load_project checks it
+    check_distinct(inputs, {"--out": args.out, "--mask": args.mask})
+    project, _, photo, sensor = load_photo(args, "photo", "sensor")
+    with reading(args.image, "the image"):
+        image = read_image(args.image)
     sensor.check_image(image, what=f"image '{args.image}'")
     with naming_file(args.file, InputError):
         epsg = epsg_from_crs(project.crs)
-    dem = read_dem(args.dem) if args.dem else None
+    dem = None
+    if args.dem:
+        with reading(args.dem, "the DEM"):
+            dem = read_dem(args.dem)
     if dem is not None and epsg is not None and dem.epsg is not None and dem.epsg != epsg:
         raise InputError(f"the DEM is in EPSG:{dem.epsg} but the project file says {project.crs}")
     return _Inputs(target, mask, photo, sensor, image, epsg, dem)
@@ -143,31 +173,95 @@ def _check_out(path: str, what: str = "output") -> Path:
         raise InputError(f"the {what} must be a GeoTIFF file name ending in .tif, got '{path}'")
     if not p.parent.is_dir():
         raise InputError(f"cannot write '{path}': the folder '{p.parent}' does not exist")
+    if p.exists() and not p.is_file():
+        raise InputError(f"cannot write '{path}': it exists and is not a regular file")
     return p
 
 
-def _write(
-    args: argparse.Namespace, i: _Inputs, out: TextIO, make: Callable[..., Any], *extra: Any, **options: Any
-) -> int:
-    """``make(photo, sensor, image, *extra, **options, ...)`` writes the GeoTIFF; print its one-line summary."""
+def _grid_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> tuple[float, float, float] | None:
+    """(columns, rows, cell size) of the output grid from --gsd, --bounds and the defaults, before
+    anything is allocated; an estimate (the library's own defaults follow the DEM), or None when the
+    library will refuse the geometry itself."""
     try:
-        result = make(
-            i.photo,
-            i.sensor,
-            i.image,
-            *extra,
-            gsd=args.gsd,
-            bounds=args.bounds,
-            resampling=args.resampling,
-            nodata=args.nodata,
-            epsg=i.epsg,
-            out=i.target,
-            mask_out=i.mask,
-            **options,
+        if height is None:  # an orthophoto: the mean terrain height, and the footprint between the lowest and highest
+            top = min(i.dem.max_height, i.photo.Z0 - 1.0)
+            z, levels = min(i.dem.mean_height, i.photo.Z0 - 1.0), (min(i.dem.min_height, top), top)
+        else:
+            z, levels = height, (height,)
+        gsd = args.gsd or nominal_gsd(i.photo, i.sensor, z)
+        if args.bounds:
+            xmin, ymin, xmax, ymax = args.bounds
+        else:
+            corners = np.concatenate([image_footprint(i.photo, i.sensor, level)[:, :2] for level in levels])
+            (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
+            if i.dem is not None and height is None:
+                dx0, dy0, dx1, dy1 = i.dem.valid_bounds
+                xmin, ymin, xmax, ymax = max(xmin, dx0), max(ymin, dy0), min(xmax, dx1), min(ymax, dy1)
+    except PhotolibError:
+        return None
+    with np.errstate(over="ignore"):  # float arithmetic: a size beyond any integer is infinity, still refused
+        cols, rows = (float(np.ceil(max(extent, 0.0) / gsd)) + 1.0 for extent in (xmax - xmin, ymax - ymin))
+    return cols, rows, gsd
+
+
+def _check_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> None:
+    """Refuse an output grid of more than --max-cells cells, saying what it would need."""
+    size = _grid_size(args, i, height)
+    if size is None:
+        return
+    cols, rows, gsd = size
+    cells = cols * rows
+    if cells > args.max_cells:
+        per_cell = np.asarray(i.image).dtype.itemsize * (np.asarray(i.image).shape[2] if np.ndim(i.image) == 3 else 1)
+        raise InputError(
+            f"the output grid would have {cols:.0f} x {rows:.0f} cells of {gsd:g} m ({cells:.3g} cells, about "
+            f"{cells * per_cell / 1e9:.3g} GB of pixels), more than --max-cells {args.max_cells:.3g}: "
+            "give a larger --gsd or smaller --bounds (or raise --max-cells)"
         )
+
+
+def _write(
+    args: argparse.Namespace,
+    i: _Inputs,
+    out: TextIO,
+    err: TextIO,
+    make: Callable[..., Any],
+    *extra: Any,
+    **options: Any,
+) -> int:
+    """``make(photo, sensor, image, *extra, **options, ...)`` writes the GeoTIFF into temporaries that
+    replace the outputs only when complete; print its one-line summary."""
+    try:
+        with AtomicOutputs() as outputs:
+            target = outputs.temporary(i.target)
+            mask = outputs.temporary(i.mask) if i.mask else None
+            result = make(
+                i.photo,
+                i.sensor,
+                i.image,
+                *extra,
+                gsd=args.gsd,
+                bounds=args.bounds,
+                resampling=args.resampling,
+                nodata=args.nodata,
+                epsg=i.epsg,
+                out=target,
+                mask_out=mask,
+                **options,
+            )
+            outputs.commit()
     except OSError as e:
         raise ImageFileError(f"cannot write '{i.target}': {e.strerror or e}") from None
-    print(f"wrote {result.path} and {result.path.with_suffix('.tfw').name}: {result.summary()}", file=out)
+    print(f"wrote {i.target} and {i.target.with_suffix('.tfw').name}: {result.summary()}", file=out)
+    if not result.counts.get("valid"):
+        shares = ", ".join(
+            f"{name} {100.0 * k / max(1, sum(result.counts.values())):.1f} %" for name, k in result.counts.items() if k
+        )
+        print(
+            f"{i.target}: every cell is nodata ({shares}): the area misses the photo or the DEM; check --bounds",
+            file=err,
+        )
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -176,13 +270,15 @@ def run_rectify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     i = _inputs(args)
     if args.height is None and i.dem is None:
         raise InputError("rectify needs the plane height: give --height Z (m) or --dem DEM (its mean height)")
-    return _write(args, i, out, rectify_object_space, height=args.height, dem=i.dem)
+    _check_size(args, i, args.height if args.height is not None else i.dem.mean_height)
+    return _write(args, i, out, err, rectify_object_space, height=args.height, dem=i.dem)
 
 
 def run_ortho(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``ortho``; returns the exit status (unusable input is raised as PhotolibError)."""
     i = _inputs(args)
-    return _write(args, i, out, orthophoto, i.dem, occlusion=not args.no_occlusion, tolerance=args.tolerance)
+    _check_size(args, i, None)
+    return _write(args, i, out, err, orthophoto, i.dem, occlusion=not args.no_occlusion, tolerance=args.tolerance)
 
 
 #: The ``rectify`` entry of the command table.

@@ -27,7 +27,9 @@ from photolib import (
 )
 from photolib.gcp import MIN_POINTS
 
-from .common import Command, PointTable, add_sigma0_argument, cells, load_photo, read_points_csv, write_results
+from .common import Command, add_sigma0_argument, cells, load_photo, write_results
+from .project import Observations
+from .tables import PointTable, read_points_csv
 
 __all__ = ["COMMAND", "add_arguments", "run", "read_gcp_csv", "GCPS", "PARAMETER_COLUMNS", "RESIDUAL_COLUMNS"]
 
@@ -71,7 +73,7 @@ needs, collinear or coplanar GCPs for the DLT, no convergence, malformed file or
 PARAMETER_COLUMNS = ("parameter", "value", "sigma", "unit")
 RESIDUAL_COLUMNS = ("point", "vx", "vy", "w_x", "w_y", "r_x", "r_y", "status")
 #: The ``--gcps`` CSV file.
-GCPS = PointTable("GCP", ("point", "x", "y", "X", "Y", "Z"), "image mm, ground m", strict=True)
+GCPS = PointTable("GCP", ("point", "x", "y", "X", "Y", "Z"), "image mm, ground m")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -142,10 +144,8 @@ def read_gcp_csv(path: str) -> tuple[list[str], np.ndarray, np.ndarray]:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``resect``; returns the exit status (unusable input is raised as PhotolibError)."""
-    project, camera = load_photo(args, "camera")
-    ids, xy, ground = read_gcp_csv(args.gcps) if args.gcps else _gcps_from_project(project, args)
-    if not args.sigma0 > 0:
-        raise InputError(f"--sigma0 must be positive (mm), got {args.sigma0}")
+    project, points, camera = load_photo(args, "camera")
+    ids, xy, ground = read_gcp_csv(args.gcps) if args.gcps else _gcps_from_project(project, points, args)
     need = MIN_POINTS[args.method] + (1 if args.robust else 0)
     if len(ids) < need:
         raise InputError(
@@ -165,15 +165,19 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     return _run_collinearity(args, camera, ids, xy, ground, initial, unit, out, err)
 
 
-def _gcps_from_project(project: Project, args: argparse.Namespace) -> tuple[list[str], np.ndarray, np.ndarray]:
+def _gcps_from_project(
+    project: Project, points: Observations, args: argparse.Namespace
+) -> tuple[list[str], np.ndarray, np.ndarray]:
     photo = args.photo
-    ids = [p for p in project.control if p in project.points and photo in project.points[p]]
+    at, xy_all = points.on_photo(photo)
+    row = {points.ids[k]: j for j, k in enumerate(at.tolist())}
+    ids = [p for p in project.control if p in row]
     if not ids:
         raise ProjectFileError(
             f"{args.file}: no control points observed on photo {photo!r} ({len(project.control)} 'control' "
             "entries); give their image coordinates under 'points' or use --gcps CSV"
         )
-    xy = np.array([project.points[p][photo] for p in ids])
+    xy = xy_all[[row[p] for p in ids]]
     ground = np.array([project.control[p] for p in ids])
     return ids, xy, ground
 
@@ -212,10 +216,11 @@ def _run_collinearity(args, camera, ids, xy, ground, initial, unit, out, err) ->
         max_residual=r.max_residual,
     )
     v_all = collinearity(r.photo, ground, check=False) - xy
+    used = {pid: j for j, pid in enumerate(r.point_ids)}
     rows = []
     for k, pid in enumerate(ids):
-        if pid in r.point_ids:
-            j = r.point_ids.index(pid)
+        if pid in used:
+            j = used[pid]
             rows.append([pid, *cells(v_all[k], 6), *cells([*r.w[j], *r.redundancy_numbers[j]], 3), "used"])
         else:
             rows.append(_residual_row(pid, v_all[k], "rejected"))
@@ -227,7 +232,8 @@ def _robust_collinearity(args, camera, ids, xy, ground, kw, messages, rejected):
     rr = ransac_resection(camera, xy, ground, ids=ids, threshold=args.threshold, seed=args.seed, **kw)
     messages += _ransac_messages(rr, ids)
     rejected += rr.outliers
-    keep = [i for i in range(len(ids)) if ids[i] not in rejected]
+    out = set(rejected)
+    keep = [i for i in range(len(ids)) if ids[i] not in out]
     ds = data_snooping(camera, xy[keep], ground[keep], ids=[ids[i] for i in keep], **kw)
     for j in ds.rejected:
         messages.append(
@@ -238,8 +244,9 @@ def _robust_collinearity(args, camera, ids, xy, ground, kw, messages, rejected):
 
 
 def _ransac_messages(rr, ids: list[str]) -> list[str]:
+    at = {pid: k for k, pid in enumerate(ids)}
     return [
-        f"point {pid}: rejected by RANSAC (image residual {rr.residual_norms[ids.index(pid)]:.4f} mm "
+        f"point {pid}: rejected by RANSAC (image residual {rr.residual_norms[at[pid]]:.4f} mm "
         f"> threshold {rr.threshold:g} mm)"
         for pid in rr.outliers
     ]
@@ -270,7 +277,8 @@ def _run_dlt(args, ids, xy, ground, unit, out, err) -> int:
         max_residual=float(np.abs(r.residuals).max()),
     )
     v_all = dlt_projection(r.params, ground) - xy
-    rows = [_residual_row(pid, v_all[k], "used" if pid in r.point_ids else "rejected") for k, pid in enumerate(ids)]
+    used = set(r.point_ids)
+    rows = [_residual_row(pid, v_all[k], "used" if pid in used else "rejected") for k, pid in enumerate(ids)]
     return _finish(out, err, params, keys, rows, messages)
 
 
