@@ -88,6 +88,7 @@ class MonoplotResult:
     converged : ndarray of bool, shape (N,)
     status : ndarray of str, shape (N,)
         "ok", or why not: "oscillating", "no convergence", "hidden surface", "outside DEM",
+        "DEM hole" (robust method: the ray met the terrain's position in a no-data hole),
         "above horizon".
     history : list of MonoplotStep
         The lecture loop's passes (empty for the robust method or when not kept).
@@ -124,6 +125,10 @@ class _Failures:
     MESSAGES = {
         "above horizon": (BehindCameraError, "the image ray points at or above the horizon"),
         "outside DEM": (OutsideDemError, "the ray leaves the DEM before it reaches the terrain"),
+        "DEM hole": (
+            OutsideDemError,
+            "the ray meets the terrain where the DEM has no data (a no-data hole); fill the hole or use another DEM",
+        ),
         "oscillating": (
             ConvergenceError,
             "the lecture loop oscillates or diverges: the terrain slope along "
@@ -192,13 +197,15 @@ def _first_crossing(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First t in (t_start, t_end] where the ray C + t d goes below the terrain.
 
-    Returns t_above, t_below (the bracket; NaN where no crossing), and ``left`` (True where
-    the ray was outside the DEM at some sample before a crossing or the end).
+    Returns t_above, t_below (the bracket; NaN where no crossing), and ``holed`` (True where a
+    sample before the crossing or the end fell into a no-data hole inside the DEM's domain, so
+    that a ray with no crossing can be told "DEM hole" rather than "outside DEM").
     """
     n = d.shape[0]
     t_above = t_start.copy()
     t_below = np.full(n, np.nan)
-    left = np.zeros(n, dtype=bool)
+    holed = np.zeros(n, dtype=bool)
+    xmin, ymin, xmax, ymax = dem.valid_bounds
     dt = step / np.maximum(np.hypot(d[:, 0], d[:, 1]), 0.05)
     active = np.flatnonzero(t_end > t_start)
     t = t_start.copy()
@@ -209,14 +216,15 @@ def _first_crossing(
         outside = np.ma.getmaskarray(h)
         g = P[:, 2] - np.ma.filled(h, -np.inf)
         below = g <= 0
-        left[active[outside]] = True
+        inside = (P[:, 0] >= xmin) & (P[:, 0] <= xmax) & (P[:, 1] >= ymin) & (P[:, 1] <= ymax)
+        holed[active[outside & inside]] = True
         hit = active[below]
         t_below[hit] = t[hit]
         not_hit = ~below
         t_above[active[not_hit]] = t[active[not_hit]]
         done = below | (t[active] >= t_end[active])
         active = active[~done]
-    return t_above, t_below, left
+    return t_above, t_below, holed
 
 
 def _refine(
@@ -367,9 +375,10 @@ def monoplot_robust(
             if not np.ma.is_masked(h) and float(h) >= C[2]:
                 fails.mark(ok, "camera below terrain")
                 return _finish(ground, "robust", iterations, fails, [], errors)
-        ta, tb, left = _first_crossing(dem, C, dd, t0, t1, step, interpolation)
+        ta, tb, holed = _first_crossing(dem, C, dd, t0, t1, step, interpolation)
         miss = np.isnan(tb)
-        fails.mark(ok[miss], "outside DEM")
+        fails.mark(ok[miss & holed], "DEM hole")
+        fails.mark(ok[miss & ~holed], "outside DEM")
         hit = ~miss
         if np.any(hit):
             t, steps = _refine(dem, C, dd[hit], ta[hit], tb[hit], tol, interpolation)

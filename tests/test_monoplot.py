@@ -180,3 +180,18 @@ def test_convergence_factor_masks_failed_points():
     truth[1] = np.nan
     k = lecture_convergence_factor(VERTICAL, dem, truth)
     assert k.mask.tolist() == [False, True, False] and np.all(k.compressed() < 0.2)
+
+
+def test_a_ray_into_a_dem_hole_is_named_as_such():
+    """A ray whose ground point lies in a no-data hole gets "DEM hole", not "outside DEM"."""
+    flat = grid(lambda X, Y: 100.0 + 0 * X)
+    truth = np.array([[500.0, 500.0, 100.0], [300.0, 700.0, 100.0]])
+    xy = collinearity(VERTICAL, truth)
+    heights = flat.heights.copy()
+    r, c = flat.rowcol_of(500.0, 500.0)
+    heights[int(r) - 5 : int(r) + 6, int(c) - 5 : int(c) + 6] = np.nan  # a 110 m hole under point 0
+    holed = DEM(heights, flat.x_origin, flat.y_origin, flat.cell_size)
+    res = monoplot_robust(VERTICAL, holed, xy, errors="flag")
+    assert res.status.tolist() == ["DEM hole", "ok"]
+    assert isinstance(res.errors[0], OutsideDemError) and "no-data hole" in str(res.errors[0])
+    np.testing.assert_allclose(res.ground[1], truth[1], atol=1e-3)
