@@ -53,6 +53,7 @@ from scipy import ndimage
 from ._blocks import block_starts
 from ._checks import finite_number, instance_of, number
 from .collinearity import inverse_collinearity
+from .crs import CRS
 from .errors import BehindCameraError, InputError
 from .grid import Bounds, Georeference, check_bounds
 from .gridmap import (
@@ -664,6 +665,7 @@ def rectify_object_space(
     block_rows: int | None = None,
     threads: int = 2,
     max_bytes: int | None = None,
+    crs: CRS | str | None = None,
 ) -> Rectification:
     """Object-space rectification onto a horizontal plane (lecture section 5, steps 1-6).
 
@@ -701,6 +703,9 @@ def rectify_object_space(
         Blocks computed at once.
     max_bytes : int, optional
         Memory budget for an in-memory result.
+    crs : CRS or str, optional
+        The ground CRS (``"EPSG:n"``, a PROJ string or WKT, see :func:`photolib.crs.parse_crs`),
+        written into the GeoTIFF; instead of or agreeing with ``epsg``.
 
     Returns
     -------
@@ -737,7 +742,7 @@ def rectify_object_space(
             raise InputError("give the plane height (m), or a DEM whose mean height is used")
         height = dem.mean_height
     Z = _below_camera(photo, height, "the plane Z =")
-    grid, corners_ground = _plane_grid(photo, sensor, Z, gsd, bounds, grid, epsg)
+    grid, corners_ground = _plane_grid(photo, sensor, Z, gsd, bounds, grid, epsg, crs)
     mapper = GridMapper(photo, sensor, src, grid, method, nodata, invalid, PlaneHeights(Z))
     engine = dict(out=out, mask_out=mask_out, block_rows=block_rows, threads=threads, max_bytes=max_bytes)
     run = map_grid(mapper, **engine, what="the rectified image")
@@ -752,6 +757,7 @@ def _plane_grid(
     bounds: tuple | None,
     grid: Georeference | None,
     epsg: int | None,
+    crs: CRS | str | None = None,
 ) -> tuple[Georeference, np.ndarray]:
     """The grid (lecture steps 1-2: cell size and extent) and the photo's corners on the plane (NaN: none)."""
     if grid is None and bounds is None:
@@ -766,5 +772,5 @@ def _plane_grid(
         if bounds is not None:
             xmin, ymin, xmax, ymax = check_bounds(bounds)
         gsd = nominal_gsd(photo, sensor, Z) if gsd is None else gsd
-        grid = Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, epsg=epsg)
+        grid = Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, epsg=epsg, crs=crs)
     return grid, corners_ground
