@@ -61,5 +61,13 @@ def test_nbgrader_autograde_right_and_blank(course):
     _nbgrader(course, "export", "--to", str(course / "grades.csv"))
     with (course / "grades.csv").open(encoding="utf-8") as f:
         rows = {r["student_id"]: r for r in csv.DictReader(f)}
-    assert float(rows["alice"]["raw_score"]) == 7.0
+    # full marks = the points of the notebook's autograded cells, read from its nbgrader metadata
+    cells = json.loads((course / "source" / "ws" / AUTOGRADED).read_text(encoding="utf-8"))["cells"]
+    full = sum(
+        c["metadata"]["nbgrader"].get("points", 0)
+        for c in cells
+        if c["metadata"].get("nbgrader", {}).get("grade") and c["cell_type"] == "code"
+    )
+    assert full > 0
+    assert float(rows["alice"]["raw_score"]) == full
     assert float(rows["bob"]["raw_score"]) == 0.0
