@@ -1,6 +1,7 @@
 """Benchmark: orthophoto of the same photo, camera, DEM and grid in photolib and in orthority 0.7.0.
 
-    python benchmarks/bench_orthority.py [--sizes 5 20 50 100] [--photo 1-4k] [--repeat 5] [--ridge-px 1000] [--quick]
+    python benchmarks/bench_orthority.py [--sizes 5 20 50 100] [--photo 1-4k] [--repeat 5] [--ridge-px 1000]
+                                         [--terrain ngi steep5 steep] [--quick]
 
 The photo is the synthetic scene's 23 cm frame (``data/scene.json``, photo "1-4k": 4000 x 4000
 pixels of 57.5 um, rendered over the course terrain by ``photolib.workbook.scene.load_scene``; the first
@@ -8,28 +9,8 @@ run renders it into ``$PHOTOLIB_CACHE``, about a minute).  The DEM is ``data/ter
 written again with an EPSG code (orthority needs a CRS; the local ground system is labelled
 EPSG:32639, which only names it -- both tools work in its metres, nothing is transformed).
 
-How the comparison is set up (all checked in the output before anything is timed):
-
-* **Camera.** ``orthority.camera.FrameCamera`` with ``im_size = (W, H)``, ``focal_len = f`` and
-  ``sensor_size = (W p, H p)`` in mm (so fx = fy = f / p px).  orthority's pixel (j, i) has
-  its origin at the *centre* of the upper-left pixel, j right, i down -- photolib's array
-  position (col, row) exactly.  Its camera frame is x right, y down, z forwards, and its
-  principal point is ``(W - 1) / 2 + max(W, H) cx`` px, i.e. cx, cy are *normalised* by the
-  larger image side: photolib's (x0, y0) mm (y up) become cx = x0 / (p max(W, H)),
-  cy = -y0 / (p max(W, H)).
-* **Rotation.** ``opk`` in radians; ``orthority.param_io._opk_to_rotation`` builds
-  Rx(omega) Ry(phi) Rz(kappa) (active rotations) from the camera (PATB: x right, y up, z
-  backwards -- photolib's image frame) to the world, which is photolib's R = M^T with
-  M = R3(kappa) R2(phi) R1(omega): same order, same sense, the angles pass unchanged.
-* **Grid.** ``Ortho.process(resolution=...)`` chooses its own bounds (the footprint on the
-  DEM, cut to whole cells from the DEM window's corner).  Its first run's output transform
-  (upper-left *corner* of the upper-left cell) gives photolib's ``Georeference`` (centre of
-  that cell, + half a cell); every later orthority run must give the same grid.
-* **Same work.** Bilinear resampling of the photo and of the DEM (``interp="bilinear"``,
-  ``dem_interp="bilinear"``: GDAL's bilinear warp of the DEM onto the ortho grid, equal to
-  photolib's bilinear DEM surface at the cell centres), both written as a tiled,
-  deflate-compressed uint8 GeoTIFF (orthority: no overviews, no internal mask; by default it
-  would use JPEG for uint8 and build overviews).  Both tools use two threads here.
+How the comparison is set up (camera, rotation, grid, same work; all checked in the output before
+anything is timed): benchmarks/README.md, "orthority: how the comparison is set up".
 
 Each timed run is a fresh interpreter that imports only its own tool, reads the photo and the
 DEM from the files and writes the orthophoto (end to end); it reports its time and its whole
@@ -37,7 +18,9 @@ process's peak memory (VmHWM).  photolib and orthority alternate, so drift on th
 machine affects both; the ratio is the median of the per-pair ratios.  The agreement is measured
 on the outputs where both are valid.  Finally the occlusion behaviour: photolib masks ground
 the camera cannot see, orthority (0.7.0 has no occlusion option) fills it with whatever is in
-front of it -- shown on a rendered photo of ``photolib.workbook.scene.ridge_dem``, a 150 m wall.
+front of it -- shown on a rendered photo of ``photolib.workbook.scene.ridge_dem``, a 150 m wall,
+and on real and steep terrain (``--terrain``: the NGI photo at 1.5 m cells, the steep relief of
+``bench_ortho.py`` at 5 and 20 MP), with photolib's masking on and off.
 """
 
 import argparse
@@ -59,7 +42,7 @@ HERE = Path(__file__).resolve()
 EPSG = 32639
 
 #: Smoke-run settings for run_all.py --quick (the 400 x 400 px test photo, tiny outputs).
-QUICK = {"sizes": (0.1, 0.2), "photo": "1", "repeat": 1, "ridge_px": 200}
+QUICK = {"sizes": (0.1, 0.2), "photo": "1", "repeat": 1, "ridge_px": 200, "terrain": ()}
 
 #: The ridge photo (as benchmarks/bench_ortho.py): vertical, 400 m west of a 150 m wall's crest.
 RIDGE = dict(omega=0.0, phi=0.0, kappa=0.0, X0=700.0, Y0=750.0, Z0=1100.0)
@@ -72,11 +55,9 @@ RIDGE_FRAME_MM = 200.0
 
 
 def _status(key):
-    with open("/proc/self/status", encoding="ascii") as fh:
-        for line in fh:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) * 1024
-    return 0
+    from bench_ortho import proc_status
+
+    return proc_status(key)
 
 
 def _rss_now():
@@ -99,17 +80,20 @@ def _peak():
 
 def photolib_case(spec):
     """One photolib orthophoto, end to end: read the photo and the DEM, write the GeoTIFF."""
-    from photolib import Georeference, orthophoto, read_dem, read_image
+    from bench_ortho import dem_from_file
+
+    from photolib import Georeference, orthophoto, read_image
     from photolib.io import load_project
     from photolib.workbook.datasets import data_path
 
-    project = load_project(data_path("scene.json"))
+    project = load_project(data_path(spec.get("project", "scene.json")))
     photo, sensor = project.photos[spec["photo"]], project.sensor(spec["photo"])
-    grid = Georeference(*spec["grid"], epsg=EPSG)
+    photo = photo.replace(**spec.get("replace", {}))
+    grid = Georeference(*spec["grid"], epsg=spec.get("epsg", EPSG))
     base = _rss_now()
     t0 = time.perf_counter()
     image = read_image(spec["image"])
-    dem = read_dem(spec["dem"])
+    dem = dem_from_file(spec["dem"])
     t1 = time.perf_counter()
     o = orthophoto(
         photo, sensor, image, dem, grid=grid, resampling="bilinear", occlusion=spec["occlusion"], out=spec["out"]
@@ -151,7 +135,7 @@ def orthority_case(spec):
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        ortho = Ortho(spec["image"], spec["dem"], camera, crs=f"EPSG:{EPSG}")
+        ortho = Ortho(spec["image"], spec["dem"], camera, crs=spec.get("crs", f"EPSG:{EPSG}"))
         ortho.process(
             spec["out"],
             resolution=(spec["res"], spec["res"]),
@@ -206,7 +190,7 @@ def camera_spec(photo, sensor):
     }
 
 
-def mapping_check(photo, sensor, dem, camera):
+def mapping_check(photo, sensor, dem, camera, lecture_point=True):
     """Project ground points on the terrain with both models; lines of Markdown and the worst difference, px."""
     from orthority.param_io import _opk_to_rotation
 
@@ -220,7 +204,9 @@ def mapping_check(photo, sensor, dem, camera):
     rr, cc = np.meshgrid(np.linspace(0.01 * H, 0.99 * H, 7) - 0.5, np.linspace(0.01 * W, 0.99 * W, 7) - 0.5)
     xy = np.column_stack(sensor.pixel_to_photo(rr.ravel(), cc.ravel()))
     hit = monoplot_robust(photo, dem, xy, errors="flag")
-    ground = np.vstack([hit.ground[hit.status == "ok"], [1260.0, 1410.0, 210.0]])
+    ground = hit.ground[hit.status == "ok"]
+    if lecture_point:  # on the course DEM by construction
+        ground = np.vstack([ground, [1260.0, 1410.0, 210.0]])
     pxy = collinearity(photo, ground)
     prow, pcol = sensor.photo_to_pixel(pxy[:, 0], pxy[:, 1])
     ji = camera.world_to_pixel(np.ascontiguousarray(ground.T, dtype=np.float64))
@@ -413,16 +399,174 @@ def ridge_case(n_px, folder):
 
 
 # --------------------------------------------------------------------------- #
+# Real and steep terrain: the NGI photo, the steep relief
+# --------------------------------------------------------------------------- #
+
+
+def terrain_specs(name, folder):
+    """The files and cameras of the NGI photo (1.5 m cells) or the steep case (20 MP, ``steep5``: 5 MP)."""
+    from bench_ortho import inputs
+
+    from photolib.demfile import write_geotiff_dem
+    from photolib.io import load_project
+    from photolib.rasterfile import write_image
+    from photolib.workbook.datasets import data_path
+
+    photo, sensor, image, dem, res = inputs(name)
+    if name == "ngi":
+        with open(data_path("ngi.json"), encoding="utf-8") as fh:
+            image_path = str(data_path(json.load(fh)["photos"]["0182"]["image"]))
+        pl = {"project": "ngi.json", "photo": "0182", "dem": str(data_path("ngi/dem.tif")), "epsg": None}
+        crs, dem_path = load_project(data_path("ngi.json")).crs, pl["dem"]
+    else:
+        image_path, dem_path = str(folder / f"{name}.tif"), str(folder / f"{name}_dem.tif")
+        write_image(image_path, image)
+        write_geotiff_dem(dem, dem_path, EPSG)
+        pl = {"photo": "1-4k", "replace": {"Z0": photo.Z0, "phi": photo.phi}, "dem": dem_path}
+        crs, res = f"EPSG:{EPSG}", res * (2.0 if name == "steep5" else 1.0)
+    cam = camera_spec(photo, sensor)
+    ort = {
+        "image": image_path,
+        "dem": dem_path,
+        "camera": cam,
+        "res": res,
+        "crs": crs,
+        "out": str(folder / "t_ort.tif"),
+    }
+    return photo, sensor, dem, dict(pl, image=image_path), ort
+
+
+def terrain_case(name, repeat, folder):
+    """orthority, photolib with and without occlusion masking, alternating in fresh interpreters: one table row."""
+    photo, sensor, dem, pl, ort = terrain_specs(name, folder)
+    _, d_px = mapping_check(photo, sensor, dem, orthority_camera(ort["camera"]), lecture_point=False)
+    runs, grid = {"ort": [], "on": [], "off": []}, None
+    for k in range(repeat):
+        kinds = ["ort", "on", "off"][k % 3 :] + ["ort", "on", "off"][: k % 3]
+        for kind in kinds if grid is not None else ["ort"] + [x for x in kinds if x != "ort"]:
+            if kind == "ort":
+                r = _child("orthority", ort)
+                tr = r["transform"]
+                grid = [tr[2] + ort["res"] / 2, tr[5] - ort["res"] / 2, ort["res"], r["shape"]]
+            else:
+                r = _child("photolib", dict(pl, grid=grid, occlusion=kind == "on", out=str(folder / f"t_{kind}.tif")))
+            runs[kind].append(r)
+    on, off, filled = (_read(folder / f"t_{k}.tif") != 0 for k in ("on", "off", "ort"))
+    hidden = off & ~on
+    med = {k: statistics.median(x["seconds"] for x in v) for k, v in runs.items()}
+    pairs = {k: [a["seconds"] / b["seconds"] for a, b in zip(runs["on"], runs[k])] for k in ("ort", "off")}
+    return {
+        "name": name,
+        "cells": runs["on"][-1]["cells"],
+        "res": ort["res"],
+        "med": med,
+        "ratio": {k: (statistics.median(v), min(v), max(v)) for k, v in pairs.items()},
+        "peak": {k: max(x["rss_peak"] for x in v) for k, v in runs.items()},
+        "hidden": int(hidden.sum()),
+        "filled": int((hidden & filled).sum()),
+        "exact": runs["on"][-1]["exact"],
+        "d_px": d_px,
+    }
+
+
+def terrain_table(rows, repeat):
+    """Markdown lines of :func:`terrain_case` rows."""
+    out = [
+        "",
+        f"Real and steep terrain, end to end as above (median of {repeat} runs per tool, the tools alternating in "
+        "fresh interpreters; ratios: medians of the back-to-back pairs, range in brackets). ngi: NGI frame 0182 "
+        "(data/ngi.json, 640 x 1152 px DMC frame from 4.6 km) on the SUDEM 24 m DEM (data/ngi/dem.tif, 149..781 m); "
+        "steep: photo 1-4k tilted by phi = 8 deg from 2400 m over the course terrain with its relief x4 "
+        "(100..703 m, median slope 39 deg, steepest 74 deg).",
+        "",
+        "| case | output | cell size | orthority | photolib masking on | photolib masking off | on / orthority "
+        "| on / off | peak RSS on / orthority | hidden (masked by photolib) | of them filled by orthority "
+        "| tested exactly |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    mb = 1e6
+    for r in rows:
+        m, cells = r["med"], r["cells"]
+        out.append(
+            f"| {r['name']} | {cells / 1e6:.1f} MP | {r['res']:.2f} m | {m['ort']:.2f} s | {m['on']:.2f} s | "
+            f"{m['off']:.2f} s | {_ratio(r['ratio']['ort'])} | {_ratio(r['ratio']['off'])} | "
+            f"{r['peak']['on'] / mb:.0f} / {r['peak']['ort'] / mb:.0f} MB | {r['hidden']} "
+            f"({100 * r['hidden'] / cells:.2f} %) | {r['filled']} | {r['exact']} ({100 * r['exact'] / cells:.2f} %) |"
+        )
+    worst = max(r["d_px"] for r in rows)
+    out += ["", f"Mapping check of these cameras (as above): max {worst:.1e} px between the two tools."]
+    return out
+
+
+# --------------------------------------------------------------------------- #
 # The benchmark
 # --------------------------------------------------------------------------- #
 
 
-def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
+def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000, terrain=("ngi", "steep5", "steep")):
     """Verify the mapping, then time both tools per output size (fresh interpreters); return Markdown."""
     import cv2
 
-    from photolib import Georeference, nominal_gsd, read_dem
+    from photolib import Georeference, read_dem
     from photolib.demfile import write_geotiff_dem
+
+    setup = _scene_setup(photo)
+    if not setup["d_px"] < 0.01:
+        raise RuntimeError("\n".join(setup["lines"] + ["", "the camera mapping does not agree: nothing timed"]))
+    ph, sensor, image = setup["photo"], setup["sensor"], setup["image"]
+    rows, occ_rows, agree_rows, notes = [], [], [], set()
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        dem_tif = folder / "terrain_dem_epsg.tif"
+        write_geotiff_dem(setup["dem"], dem_tif, EPSG)
+        dem_e = read_dem(dem_tif)
+        for mp in sizes:
+            res = setup["nominal"] * (setup["nominal_mp"] / mp) ** 0.5
+            at_nominal = abs(mp - setup["nominal_mp"]) < 1e-9
+            paths = {k: str(folder / f"{k}.tif") for k in ("pl", "pl_off", "ort")}
+            runs, grid = _size_runs(setup, photo, dem_tif, res, paths, repeat, at_nominal, notes)
+            georef = Georeference(*grid, epsg=EPSG)
+            row = _size_row(runs, georef, res)
+            rows.append(row)
+            ag, va, vb = agreement(paths["pl"], paths["ort"], georef, ph, sensor, dem_e)
+            agree_rows.append((georef.size, ag))
+            if at_nominal:
+                dz = dem_check(image, dem_tif, setup["camera"], res, georef, dem_e)
+                hid = (_read(paths["pl_off"]) != 0) & ~va
+                pairs = [p["seconds"] / o["seconds"] for p, o in zip(runs["pl_off"], runs["ort"])]
+                ratio_off = (statistics.median(pairs), min(pairs), max(pairs))
+                cells, _, _, med, ratio, peak, _, _ = row
+                hidden, exact = runs["pl"][-1]["counts"]["occluded"], runs["pl"][-1]["exact"]
+                occ_rows = [
+                    (cells, med, ratio, ratio_off, peak, hidden, int(hid.sum()), int((hid & vb).sum()), exact, *dz)
+                ]
+            del va, vb
+        ridge = ridge_case(ridge_px, folder) if ridge_px else None
+        terrain_rows = [terrain_case(name, repeat, folder) for name in terrain]
+    out = [
+        f"Orthophoto of photo {photo!r} (data/scene.json, {sensor.width_px} x {sensor.height_px} px of "
+        f"{sensor.pixel_size} mm) on data/terrain_dem.tif (labelled EPSG:{EPSG}), bilinear, to a tiled deflate "
+        f"uint8 GeoTIFF: photolib {_version('photolib')} `orthophoto` vs orthority {_version('orthority')} "
+        f"`Ortho.process` (OpenCV {cv2.__version__}, rasterio {_version('rasterio')}).",
+        "",
+        *setup["lines"],
+    ]
+    out += (
+        _speed_lines(rows, repeat)
+        + _agreement_lines(agree_rows, rows[0][7] if rows else 0.0)
+        + _occlusion_lines(occ_rows)
+    )
+    if ridge:
+        out += _ridge_lines(ridge)
+        notes.update(ridge["warnings"])
+    if terrain_rows:
+        out += terrain_table(terrain_rows, repeat)
+    return "\n".join(out + _notes_lines(cv2.__version__, notes))
+
+
+def _scene_setup(photo):
+    """The scene photo, its camera in orthority's terms and the mapping check (see the module notes)."""
+    from photolib import nominal_gsd, read_dem
     from photolib.io import load_project
     from photolib.workbook.datasets import data_path
     from photolib.workbook.scene import load_scene
@@ -436,98 +580,57 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
     cam = camera_spec(ph, sensor)
     camera = orthority_camera(cam)
     lines, d_px = mapping_check(ph, sensor, dem, camera)
-    if not d_px < 0.01:
-        raise RuntimeError("\n".join(lines + ["", "the camera mapping does not agree: nothing timed"]))
-    nominal_mp = 20.0 * (sensor.width_px / 4000) ** 2
-    nominal = nominal_gsd(ph, sensor, 160.3)  # the footprint's mean height, m
-    rows, occ_rows, agree_rows, notes = [], [], [], set()
-    mb = 1e6
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        dem_tif = folder / "terrain_dem_epsg.tif"
-        write_geotiff_dem(dem, dem_tif, EPSG)
-        dem_e = read_dem(dem_tif)
-        for mp in sizes:
-            res = nominal * (nominal_mp / mp) ** 0.5
-            at_nominal = abs(mp - nominal_mp) < 1e-9
-            paths = {k: str(folder / f"{k}.tif") for k in ("pl", "pl_off", "ort")}
-            ort_spec = {"image": image, "dem": str(dem_tif), "camera": cam, "res": res, "out": paths["ort"]}
-            runs = {"pl": [], "pl_off": [], "ort": []}
-            grid = None
-            for k in range(repeat):
-                kinds = ["ort", "pl"] + (["pl_off"] if at_nominal else [])
-                if k % 2:
-                    kinds = kinds[1:] + kinds[:1]
-                for kind in kinds:
-                    if kind == "ort":
-                        r = _child("orthority", ort_spec)
-                        tr = r["transform"]
-                        g = (tr[2] + res / 2, tr[5] - res / 2, res, tuple(r["shape"]))
-                        if grid is not None and (
-                            g[3] != grid[3] or not np.allclose(g[:3], grid[:3], rtol=0, atol=1e-9)
-                        ):
-                            raise RuntimeError(f"orthority's grid changed between runs: {g} vs {grid}")
-                        grid = g
-                        notes.update(r["warnings"])
-                    else:
-                        r = _child(
-                            "photolib",
-                            {
-                                "photo": photo,
-                                "image": image,
-                                "dem": str(dem_tif),
-                                "grid": list(grid),
-                                "occlusion": kind == "pl",
-                                "out": paths[kind],
-                            },
-                        )
-                    runs[kind].append(r)
-            georef = Georeference(*grid, epsg=EPSG)
-            cells = georef.size
-            med = {k: statistics.median(x["seconds"] for x in v) for k, v in runs.items() if v}
-            pairs = [p["seconds"] / o["seconds"] for p, o in zip(runs["pl"], runs["ort"])]
-            ratio = (statistics.median(pairs), min(pairs), max(pairs))
-            peak = {k: max(x["rss_peak"] for x in v) for k, v in runs.items() if v}
-            base = {k: max(x["rss_base"] for x in v) for k, v in runs.items() if v}
-            hidden = runs["pl"][-1]["counts"]["occluded"]
-            rows.append((cells, georef.shape, res, med, ratio, peak, base, runs["pl"][-1]["read"]))
-            ag, va, vb = agreement(paths["pl"], paths["ort"], georef, ph, sensor, dem_e)
-            agree_rows.append((cells, ag))
-            if at_nominal:
-                dz, dz_in, same_grid, nz = dem_check(image, dem_tif, camera, res, georef, dem_e)
-                off_valid = _read(paths["pl_off"]) != 0
-                hid = off_valid & ~va
-                pairs = [p["seconds"] / o["seconds"] for p, o in zip(runs["pl_off"], runs["ort"])]
-                ratio_off = (statistics.median(pairs), min(pairs), max(pairs))
-                occ_rows = [
-                    (
-                        cells,
-                        med,
-                        ratio,
-                        ratio_off,
-                        peak,
-                        hidden,
-                        int(hid.sum()),
-                        int((hid & vb).sum()),
-                        runs["pl"][-1]["exact"],
-                        dz,
-                        dz_in,
-                        same_grid,
-                        nz,
-                    )
-                ]
-                del off_valid, hid
-            del va, vb
-        ridge = ridge_case(ridge_px, folder) if ridge_px else None
+    return {
+        "photo": ph,
+        "sensor": sensor,
+        "image": image,
+        "dem": dem,
+        "cam": cam,
+        "camera": camera,
+        "lines": lines,
+        "d_px": d_px,
+        "nominal_mp": 20.0 * (sensor.width_px / 4000) ** 2,
+        "nominal": nominal_gsd(ph, sensor, 160.3),  # the footprint's mean height, m
+    }
 
-    out = [
-        f"Orthophoto of photo {photo!r} (data/scene.json, {sensor.width_px} x {sensor.height_px} px of "
-        f"{sensor.pixel_size} mm) on data/terrain_dem.tif (labelled EPSG:{EPSG}), bilinear, to a tiled deflate "
-        f"uint8 GeoTIFF: photolib {_version('photolib')} `orthophoto` vs orthority {_version('orthority')} "
-        f"`Ortho.process` (OpenCV {cv2.__version__}, rasterio {_version('rasterio')}).",
-        "",
-    ]
-    out += lines
+
+def _size_runs(setup, photo, dem_tif, res, paths, repeat, at_nominal, notes):
+    """``repeat`` rounds of orthority and photolib (masking on; off too at the nominal size), alternating."""
+    ort_spec = {"image": setup["image"], "dem": str(dem_tif), "camera": setup["cam"], "res": res, "out": paths["ort"]}
+    runs, grid = {"pl": [], "pl_off": [], "ort": []}, None
+    for k in range(repeat):
+        kinds = ["ort", "pl"] + (["pl_off"] if at_nominal else [])
+        if k % 2:
+            kinds = kinds[1:] + kinds[:1]
+        for kind in kinds:
+            if kind == "ort":
+                r = _child("orthority", ort_spec)
+                tr = r["transform"]
+                g = (tr[2] + res / 2, tr[5] - res / 2, res, tuple(r["shape"]))
+                if grid is not None and (g[3] != grid[3] or not np.allclose(g[:3], grid[:3], rtol=0, atol=1e-9)):
+                    raise RuntimeError(f"orthority's grid changed between runs: {g} vs {grid}")
+                grid = g
+                notes.update(r["warnings"])
+            else:
+                spec = {"photo": photo, "image": setup["image"], "dem": str(dem_tif), "grid": list(grid)}
+                r = _child("photolib", dict(spec, occlusion=kind == "pl", out=paths[kind]))
+            runs[kind].append(r)
+    return runs, grid
+
+
+def _size_row(runs, georef, res):
+    """(cells, shape, cell size, medians, time ratio photolib / orthority, peaks, bases, read time) of one size."""
+    med = {k: statistics.median(x["seconds"] for x in v) for k, v in runs.items() if v}
+    pairs = [p["seconds"] / o["seconds"] for p, o in zip(runs["pl"], runs["ort"])]
+    ratio = (statistics.median(pairs), min(pairs), max(pairs))
+    peak = {k: max(x["rss_peak"] for x in v) for k, v in runs.items() if v}
+    base = {k: max(x["rss_base"] for x in v) for k, v in runs.items() if v}
+    return (georef.size, georef.shape, res, med, ratio, peak, base, runs["pl"][-1]["read"])
+
+
+def _speed_lines(rows, repeat):
+    mb = 1e6
+    out = []
     out += [
         "",
         f"Speed and peak memory, end to end (read the photo and the DEM, write the GeoTIFF); median of "
@@ -545,9 +648,14 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
             f"| {cells / 1e6 / med['ort']:.1f} | {_ratio(ratio)} | {peak['pl'] / mb:.0f} MB | "
             f"{peak['ort'] / mb:.0f} MB | {base['pl'] / mb:.0f} / {base['ort'] / mb:.0f} MB |"
         )
+    return out
+
+
+def _agreement_lines(agree_rows, read_seconds):
+    out = []
     out += [
         "",
-        f"photolib's time includes reading the photo and the DEM ({rows[0][7]:.2f} s at the first size); "
+        f"photolib's time includes reading the photo and the DEM ({read_seconds:.2f} s at the first size); "
         "orthority reads both inside `Ortho` / `process`.",
         "",
         'Agreement of the two orthophotos (grey levels, 0..255) where both are valid; "valid only in ...": '
@@ -568,6 +676,12 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
             f"{ag['only_pl']} cells{fmt_e(ag['only_pl_edge'])} | {ag['only_ort']} cells"
             f"{fmt_e(ag['only_ort_edge'])} |"
         )
+    return out
+
+
+def _occlusion_lines(occ_rows):
+    mb = 1e6
+    out = []
     if occ_rows:
         cells, med, ratio, ratio_off, peak, hidden, hid, filled, exact, dz, dz_in, same_grid, nz = occ_rows[0]
         out += [
@@ -589,36 +703,43 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
             f"({dz_in * 1000:.3f} mm more than one DEM cell from the grid's edge; orthority reads a DEM window without "
             f"a margin, so its bilinear warp can differ in the outermost cells).",
         ]
-    if ridge:
-        rg = ridge
-        hx = f"X {rg['hidden_x'][0]:.0f} .. {rg['hidden_x'][1]:.0f} m" if rg["hidden_x"] else "none"
-        out += [
-            "",
-            f"Occlusion, worst case: a photo rendered by photolib.workbook.scene.synthetic_photo of "
-            f"photolib.workbook.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
-            f"from ({RIDGE['X0']:g}, {RIDGE['Y0']:g}, {RIDGE['Z0']:g}) m, vertical, {rg['px']} x {rg['px']} px of "
-            f"{RIDGE_FRAME_MM / rg['px']:.3g} mm, cell {rg['res']:.2f} m ({rg['grid'][1]} x {rg['grid'][0]}); "
-            f'"truth" = the ground texture the photo was rendered from.',
-            "",
-            "| | cells | RMS vs truth (grey) |",
-            "|---|---|---|",
-            f"| hidden from the camera (photolib: code 2, {hx}) | {rg['hidden']} "
-            f"({100 * rg['hidden'] / rg['cells']:.2f} %) | photolib: masked |",
-            f"| ... of them filled by orthority | {rg['filled']} | orthority: {rg['ort_truth_hidden']:.1f} (a ghost "
-            f"of the wall; equals photolib without masking: RMS {rg['ort_off_hidden']:.2f}, max {rg['ort_off_max']}) |",
-            f"| ... left empty by orthority | {rg['hidden'] - rg['filled']} | all within {rg['empty_edge']:.0f} px "
-            f"of the photo's edge: outside orthority's footprint polygon |",
-            f"| visible, valid in both | | photolib {rg['pl_truth_visible']:.2f}, orthority "
-            f"{rg['ort_truth_visible']:.2f} |",
-        ]
-        notes.update(rg["warnings"])
+    return out
+
+
+def _ridge_lines(rg):
+    out = []
+    hx = f"X {rg['hidden_x'][0]:.0f} .. {rg['hidden_x'][1]:.0f} m" if rg["hidden_x"] else "none"
+    out += [
+        "",
+        f"Occlusion, worst case: a photo rendered by photolib.workbook.scene.synthetic_photo of "
+        f"photolib.workbook.scene.ridge_dem (crest X = 1000 m, 250 m high, dropping to 100 m within 10 m to the east) "
+        f"from ({RIDGE['X0']:g}, {RIDGE['Y0']:g}, {RIDGE['Z0']:g}) m, vertical, {rg['px']} x {rg['px']} px of "
+        f"{RIDGE_FRAME_MM / rg['px']:.3g} mm, cell {rg['res']:.2f} m ({rg['grid'][1]} x {rg['grid'][0]}); "
+        f'"truth" = the ground texture the photo was rendered from.',
+        "",
+        "| | cells | RMS vs truth (grey) |",
+        "|---|---|---|",
+        f"| hidden from the camera (photolib: code 2, {hx}) | {rg['hidden']} "
+        f"({100 * rg['hidden'] / rg['cells']:.2f} %) | photolib: masked |",
+        f"| ... of them filled by orthority | {rg['filled']} | orthority: {rg['ort_truth_hidden']:.1f} (a ghost "
+        f"of the wall; equals photolib without masking: RMS {rg['ort_off_hidden']:.2f}, max {rg['ort_off_max']}) |",
+        f"| ... left empty by orthority | {rg['hidden'] - rg['filled']} | all within {rg['empty_edge']:.0f} px "
+        f"of the photo's edge: outside orthority's footprint polygon |",
+        f"| visible, valid in both | | photolib {rg['pl_truth_visible']:.2f}, orthority "
+        f"{rg['ort_truth_visible']:.2f} |",
+    ]
+    return out
+
+
+def _notes_lines(cv2_version, notes):
+    out = []
     out += [
         "",
         "Notes:",
         "",
         "- The valid areas differ only along the photo's edge.  photolib resamples the whole photo area "
         "(pixel centres at whole numbers, edges at -0.5 and W - 0.5, the edge pixels replicated); orthority's "
-        f"`cv2.remap` (OpenCV {cv2.__version__}, INTER_LINEAR, BORDER_TRANSPARENT) leaves a position alone "
+        f"`cv2.remap` (OpenCV {cv2_version}, INTER_LINEAR, BORDER_TRANSPARENT) leaves a position alone "
         "when its (1/32 px rounded) floor is outside 0..W-1 and replicates the last row/column beyond the last "
         "pixel centre, so its valid area is the photo area shifted by half a pixel to the right and down: "
         '"valid only in photolib" is the outer half pixel along the top and left edges (plus cells up to '
@@ -636,7 +757,7 @@ def run(sizes=(5, 20, 50, 100), photo="1-4k", repeat=5, ridge_px=1000):
     ]
     if notes:
         out += ["", "orthority warnings: " + "; ".join(sorted(notes))]
-    return "\n".join(out)
+    return out
 
 
 def _ratio(r):
@@ -659,6 +780,9 @@ def main(argv=None):
     p.add_argument("--photo", default="1-4k", help="photo of data/scene.json (default 1-4k)")
     p.add_argument("--repeat", type=int, default=5, help="runs per tool and size (medians)")
     p.add_argument("--ridge-px", type=int, default=1000, help="side of the ridge photo, px (0: skip)")
+    p.add_argument(
+        "--terrain", nargs="*", default=["ngi", "steep5", "steep"], help="real/steep terrain cases (ngi, steep5, steep)"
+    )
     p.add_argument("--quick", action="store_true", help="smoke run: the 400 x 400 px photo, tiny outputs")
     p.add_argument("--case", nargs=2, metavar=("KIND", "SPEC"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)
@@ -666,7 +790,7 @@ def main(argv=None):
         kind, spec = a.case[0], json.loads(a.case[1])
         print(json.dumps(photolib_case(spec) if kind == "photolib" else orthority_case(spec)))
         return 0
-    print(run(**QUICK) if a.quick else run(tuple(a.sizes), a.photo, a.repeat, a.ridge_px))
+    print(run(**QUICK) if a.quick else run(tuple(a.sizes), a.photo, a.repeat, a.ridge_px, tuple(a.terrain)))
     return 0
 
 

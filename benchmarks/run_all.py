@@ -11,7 +11,7 @@ caches do not leak into the next (the orthophoto benchmark measures peak memory)
 A module that cannot be imported (a missing package, a peer's photolib module not written
 yet) or has no ``run()`` is recorded as "skipped: reason"; one whose ``run()`` raises, as
 "failed" with the end of the traceback. The report starts with the date and the machine
-(cores, CPU, Python, NumPy and the compared packages' versions, OPENBLAS_CORETYPE if set).
+(cores, CPU, Python, NumPy and the compared packages' versions, OPENBLAS_CORETYPE if set, the load average); the end, the load average again.
 
 ``--quick`` is a smoke run with small sizes: ``run(**QUICK)`` if the module defines a
 ``QUICK`` dict, else ``run(quick=True)`` if run() takes ``quick``, else small ``points`` and
@@ -169,7 +169,15 @@ def header(quick):
         "- shared machine: absolute times drift between runs; compare the ratios measured in the same "
         "run, and see each table for the number of repeats behind its medians"
     )
+    lines.append(f"- load average at the start (1, 5, 15 min): {_load_text()}")
     return lines
+
+
+def _load_text():
+    try:
+        return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def main(argv=None):
@@ -204,7 +212,7 @@ def main(argv=None):
         doc = _first_doc_line(HERE / f"{name}.py")
         sections += ["", f"## {name}", ""] + ([f"*{doc}*", ""] if doc else []) + [r["text"]]
     out += sections
-    out += ["", f"Total: {time.perf_counter() - t_all:.0f} s.", ""]
+    out += ["", f"Total: {time.perf_counter() - t_all:.0f} s; load average at the end: {_load_text()}.", ""]
     Path(a.out).write_text("\n".join(out))
     print(f"wrote {a.out}", file=sys.stderr)
     return 1 if "failed" in statuses else 0

@@ -14,9 +14,11 @@ rectification.  For each cell centre (X, Y) of a north-up grid with cell size = 
 
 The cells run through the block engine of :mod:`photolib.gridmap`, as for a plane.
 
-The cell is masked (code 2) when the camera cannot see it: the depth map and the ray
-march of :mod:`photolib.visibility` decide it, with bounded memory and exactly (to
-``tolerance``) for hidden areas wider than the depth map's spacing on the ground.
+The cell is masked (code 2) when the camera cannot see it: the angle-based test of
+:mod:`photolib.horizon` (a running maximum of the off-nadir angle along the radials of the
+photo's nadir point, on a polar grid of the DEM) decides almost every cell with a few
+arithmetic passes, and :func:`photolib.visibility.hidden_exact` the few it leaves undecided,
+so the mask is exact (on the DEM's bilinear surface, to ``tolerance``) cell for cell.
 
 Large outputs: rows of cells are processed in blocks (a few hundred thousand cells) and
 streamed into a tiled GeoTIFF (``out=``), so the memory needed does not grow with the
@@ -38,11 +40,12 @@ from .dem import DEM
 from .errors import BehindCameraError, InputError, OutsideDemError
 from .grid import Bounds, Georeference, check_bounds
 from .gridmap import DemHeights, GridMapper, check_inputs, check_nodata, map_grid
+from .horizon import Horizon, polar_horizon
 from .kernels import check_method
 from .orientation import Photo
 from .rectify import Rectification, nominal_gsd
 from .sensor import Sensor
-from .visibility import DepthMap, Occlusion, depth_map, footprint_on_dem
+from .visibility import Occlusion, footprint_on_dem
 
 __all__ = ["orthophoto", "Orthophoto"]
 
@@ -54,21 +57,28 @@ class Orthophoto(Rectification):
     Extra attributes
     ----------------
     dem : DEM
-    depth : DepthMap or None
-        The depth map used for occlusion masking (None without it).
+    horizon : Horizon or None
+        The polar visibility model used for occlusion masking (None without it); also
+        available as ``depth`` (its former name, when it was a depth map).
     tolerance : float
-        Depth tolerance of the visibility test, m.
+        Tolerance of the visibility test, m.
     exact_tests : int
-        Cells whose visibility was decided by following their own ray.
+        Cells whose visibility was decided by following their own ray
+        (:func:`photolib.visibility.hidden_exact`).
     footprint : ndarray, shape (n, 3)
         The image edge on the terrain, m.
     """
 
     dem: DEM = field(default=None, repr=False)
-    depth: DepthMap = field(default=None, repr=False)
+    horizon: Horizon = field(default=None, repr=False)
     tolerance: float = None
     exact_tests: int = 0
     footprint: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def depth(self) -> Horizon | None:
+        """The visibility model used for occlusion masking (:attr:`horizon`; the former name)."""
+        return self.horizon
 
     def height_at(self, X: float, Y: float) -> float:
         """The height of the cell centre (X, Y) used in the orthophoto, m: the DEM's (bilinear)."""
@@ -87,6 +97,7 @@ def orthophoto(
     resampling: str = "bilinear",
     occlusion: bool = True,
     tolerance: float = 1.0,
+    horizon_spacing: float | None = None,
     depth_spacing: float | None = None,
     nodata: float | None = None,
     invalid: npt.ArrayLike | None = None,
@@ -120,9 +131,13 @@ def orthophoto(
         Mask cells the camera cannot see (code 2).  Without it, hidden ground shows a
         ghost copy of what hides it.
     tolerance : float
-        Depth tolerance of the visibility test, m: ground hidden by less is kept.
+        Tolerance of the visibility test, m along the ray: terrain closer to a cell than
+        that does not hide it.
+    horizon_spacing : float, optional
+        Ring spacing of the visibility test's polar grid, m (default half a DEM cell;
+        see :func:`photolib.horizon.polar_horizon`).  Only the speed depends on it.
     depth_spacing : float, optional
-        Depth map spacing, px (see :func:`depth_map`).
+        No effect (kept for compatibility: the visibility test no longer uses a depth map).
     nodata : float, optional
         Value of cells without data (default 0 for integer images, -9999 for float).
     invalid : ndarray of bool, shape (H, W), optional
@@ -138,9 +153,7 @@ def orthophoto(
     max_bytes : int, optional
         Memory budget for an in-memory result.
     prepass : int, optional
-        Test every ``prepass``-th row and column first and the full grid only where
-        hidden ground was found (default: a spacing of min(2 x tolerance, DEM cell / 4)
-        on the ground; 0 or 1 tests every cell).
+        No effect (kept for compatibility: the visibility test needs no pre-pass).
 
     Returns
     -------
@@ -201,9 +214,10 @@ def orthophoto(
             f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0, the DEM's height "
             f"datum or the bounds"
         )
-    depth = occl = None
+    horizon = occl = None
     if occlusion:
-        depth, occl = _occlusion_test(photo, sensor, dem, grid, tolerance, depth_spacing, prepass)
+        horizon = polar_horizon(photo, dem, grid.bounds, tolerance=tolerance, spacing=horizon_spacing, threads=threads)
+        occl = Occlusion(photo, dem, horizon, tolerance)
     mapper = GridMapper(photo, sensor, src, grid, method, nodata, invalid, heights, occl)
     engine = dict(out=out, mask_out=mask_out, block_rows=block_rows, threads=threads, max_bytes=max_bytes)
     result = Orthophoto.from_run(
@@ -212,7 +226,7 @@ def orthophoto(
         height=None,
         corners_ground=_corner_hits(footprint, status, sensor),
         dem=dem,
-        depth=depth,
+        horizon=horizon,
         tolerance=tolerance,
         footprint=footprint[status == "ok"],
     )
@@ -259,25 +273,6 @@ def _footprint_bounds(photo: Photo, dem: DEM, footprint: np.ndarray, status: np.
         min(footprint[:, 0].max(), xmax),
         min(footprint[:, 1].max(), ymax),
     )
-
-
-def _occlusion_test(
-    photo: Photo,
-    sensor: Sensor,
-    dem: DEM,
-    grid: Georeference,
-    tolerance: float,
-    depth_spacing: float | None,
-    prepass: int | None,
-) -> tuple[DepthMap, Occlusion]:
-    """The depth map and the visibility test of the grid's cells, with its pre-pass run."""
-    depth = depth_map(photo, sensor, dem, spacing=depth_spacing, tolerance=tolerance)
-    # the exact test's smallest step: a tenth of a cell, so that rays grazing a crest still meet it
-    occl = Occlusion(photo, sensor, dem, depth, tolerance, step=min(grid.cell_size, dem.cell_size) / 10)
-    step = int(min(2.0 * tolerance, dem.cell_size / 4) // grid.cell_size) if prepass is None else int(prepass)
-    if step >= 2:
-        occl.prepare(grid, step)
-    return depth, occl
 
 
 def _corner_hits(footprint: np.ndarray, status: np.ndarray, sensor: Sensor) -> np.ndarray:

@@ -2,43 +2,27 @@
 
 Without a visibility test, ground hidden behind a ridge still maps to a pixel -- the
 one that shows the ridge -- and the orthophoto fills the hidden area with a "ghost"
-copy of the ridge.  A cell P is *visible* when the first terrain surface along the
-ray from the perspective centre C towards P is P itself, i.e. when
+copy of the ridge.  A ground point P is *hidden* when the ray from P towards the
+perspective centre C passes below the terrain (the DEM's bilinear surface) somewhere more
+than ``tolerance`` metres from P.
 
-    |P - C| <= D(x(P)) + tolerance,
+Three ways to answer it here:
 
-where D(x) is the distance from C to the first surface along the image ray through the
-photo point x (the *depth map*), found by :func:`photolib.monoplot.monoplot_robust`.
+* :func:`hidden_from_camera` follows each point's ray towards the camera in steps that
+  cannot skip the terrain (a ray march; simple, and the reference of the tests);
+* :func:`hidden_exact` walks the DEM cells under the ray one by one and intersects the ray
+  with each cell's bilinear surface, a parabola along the ray: exact, and a few cells per
+  point;
+* :mod:`photolib.horizon` decides almost every cell of an orthophoto at once, by the
+  angle-based method of Habib et al. (2007) on a polar grid around the nadir point, with
+  bounds that say where it cannot decide.
 
-Method (chosen for bounded memory and speed: the depth map depends on the photo, not on
-the output's size, and the per-cell work is a lookup):
-
-* D is computed once on a coarse grid of image points, :func:`depth_map` (spacing about
-  half a DEM cell on the ground), and interpolated bilinearly for every cell.
-* Bilinear interpolation of D is wrong only where D is not smooth: at an occlusion edge,
-  where D jumps from the near ridge to the far ground.  The error of linear
-  interpolation is at most half the largest second difference of the samples around it
-  for a kink, and the whole jump for a step; so a coarse cell is *ambiguous* when one of
-  its four corners has a second difference (along rows or columns) above the tolerance,
-  or a corner ray misses the DEM.  Cells that fall into an ambiguous coarse cell are
-  decided exactly by a ray march from the cell towards the camera
-  (:func:`hidden_from_camera`, with steps that cannot skip the terrain).
-* A pre-pass tests every k-th cell (k x cell size about min(2 x tolerance, DEM cell / 4))
-  and marks the coarse cells into which hidden ground projects; the full grid is tested
-  only there.  Where nothing is hidden -- most of a near-vertical photo -- the test
-  costs nothing per cell.
-
-The result is exact (to ``tolerance``) wherever the depth map and the pre-pass resolve
-the terrain, i.e. for hidden areas wider than their spacing on the ground; on the ridge
-of the tests it agrees with plane geometry cell for cell.
-
-Alternatives considered: marching along every cell's ray towards the camera is exact
-but costs tens of DEM lookups per cell; a z-buffer of projected DEM cells needs
-rasterising triangles and leaves holes on slopes facing the camera.
-
-:class:`Occlusion` is the test as the block engine (:class:`photolib.gridmap.GridMapper`)
-calls it for the cells of an orthophoto; :func:`footprint_on_dem` finds where the image's
-edge meets the terrain.
+:class:`Occlusion` combines the last two for the block engine
+(:class:`photolib.gridmap.GridMapper`): the polar test for every cell, :func:`hidden_exact`
+for the few it leaves undecided, so the mask equals :func:`hidden_exact` cell for cell.
+:func:`depth_map` is the image-space view of the same question (first-surface distances on
+a grid of image points, :func:`first_surface_distance`); :func:`footprint_on_dem` finds
+where the image's edge meets the terrain.
 """
 
 from __future__ import annotations
@@ -54,8 +38,7 @@ from scipy import ndimage
 from ._checks import number
 from .dem import DEM
 from .errors import InputError
-from .grid import Georeference
-from .gridmap import DemHeights, collinearity_grid
+from .horizon import Horizon, bilinear_coefficients
 from .monoplot import BLOCK as MONOPLOT_BLOCK
 from .monoplot import monoplot_robust
 from .orientation import Photo
@@ -66,6 +49,7 @@ __all__ = [
     "first_surface_distance",
     "dem_lipschitz",
     "hidden_from_camera",
+    "hidden_exact",
     "DepthMap",
     "depth_map",
     "footprint_on_dem",
@@ -216,9 +200,140 @@ def hidden_from_camera(
     return hidden, passes
 
 
+def hidden_exact(
+    photo: Photo,
+    dem: DEM,
+    ground: npt.ArrayLike,
+    *,
+    tolerance: float = 1.0,
+    reach: npt.ArrayLike | None = None,
+    coefficients: np.ndarray | None = None,
+) -> tuple[np.ndarray, int]:
+    """Whether terrain lies between ground points and the camera: exact, DEM cell by DEM cell.
+
+    The ray from P towards the perspective centre C is followed over the DEM cells that
+    its ground track crosses, in order (a 2-D DDA).  On one cell the DEM's bilinear
+    surface along the track is a parabola in the horizontal distance t from P (m), and the
+    ray is the line Z_P + s t, s = (Z0 - Z_P) / (horizontal distance from P to C); P is
+    hidden when the parabola reaches the line at a distance more than ``tolerance`` metres
+    along the ray from P.  The walk ends where the ray rises above the DEM's highest post,
+    leaves the DEM (outside nothing blocks) or reaches ``reach``.  DEM cells with a
+    no-data corner block nothing.
+
+    Parameters
+    ----------
+    photo : Photo
+        The camera C.
+    dem : DEM
+        The terrain (its bilinear surface).
+    ground : array_like, shape (N, 3)
+        The points P (X, Y, Z), m.
+    tolerance : float
+        Terrain within this distance of P along the ray, m, does not hide P.
+    reach : float or array_like, shape (N,), optional
+        Horizontal distance from P, m, up to which the ray is followed (default: all the way).
+    coefficients : ndarray, optional
+        :func:`bilinear_coefficients` of the DEM (pass them when calling often).
+
+    Returns
+    -------
+    hidden : ndarray of bool, shape (N,)
+    passes : int
+        DEM cells walked by the longest ray.
+
+    Examples
+    --------
+    A vertical photo west of :func:`photolib.workbook.scene.ridge_dem`'s crest (X = 1000 m):
+
+    >>> from photolib.orientation import Camera, Photo
+    >>> from photolib.workbook import scene
+    >>> points = [[1020.0, 750.0, 100.0], [1080.0, 750.0, 100.0]]  # 20 and 80 m behind the crest
+    >>> above = Photo(Camera(0, 0, 150.0), 0, 0, 0, 700, 750, 1100)
+    >>> [hidden_exact(above, scene.ridge_dem(), points, reach=r)[0].tolist() for r in (None, 5.0)]
+    [[True, False], [False, False]]
+
+    Followed only 5 m back, the first ray stops short of the ridge's flank.
+    """
+    P = np.asarray(ground, dtype=float).reshape(-1, 3)
+    hidden = np.zeros(P.shape[0], dtype=bool)
+    coef = bilinear_coefficients(dem) if coefficients is None else coefficients
+    walk = _CellWalk(photo, dem, P, float(tolerance), reach)
+    passes = 0
+    while walk.alive:
+        passes += 1
+        index = walk.index  # before the step, which may drop the rays that are done
+        hidden[index[walk.step(coef)]] = True
+    return hidden, passes
+
+
+class _CellWalk:
+    """The rays of :func:`hidden_exact`, in DEM column/row units, each in its current DEM cell (i, j).
+
+    Rays that are done stay in the arrays, inert (``end`` = -inf), until a quarter of them
+    are done; then the arrays are compacted.
+    """
+
+    #: The per-ray arrays.
+    ARRAYS = ("index", "Z", "s", "t_min", "end", "col", "row", "a", "b", "inv_a", "inv_b", "t0", "i", "j", "si", "sj")
+
+    def __init__(self, photo: Photo, dem: DEM, P: np.ndarray, tolerance: float, reach: npt.ArrayLike | None) -> None:
+        c = dem.cell_size
+        self.ny, self.nx = dem.shape[0] - 1, dem.shape[1] - 1
+        dX, dY, dZ = photo.X0 - P[:, 0], photo.Y0 - P[:, 1], photo.Z0 - P[:, 2]
+        d = np.hypot(dX, dY)
+        ok = d > 0  # straight below the camera the ray is vertical: nothing but P itself is under it
+        d1 = np.where(ok, d, 1.0)
+        s = dZ / d1  # the ray's rise per horizontal metre
+        end = np.minimum(d, np.where(s > 0, (dem.max_height - P[:, 2]) / np.where(s > 0, s, 1.0), d))
+        if reach is not None:
+            end = np.minimum(end, np.broadcast_to(np.asarray(reach, dtype=float), end.shape))
+        t_min = tolerance * d / np.sqrt(d * d + dZ * dZ)
+        self.index = k = np.flatnonzero(ok & (end > t_min))
+        self.Z, self.s, self.t_min, self.end = P[k, 2], s[k], t_min[k], end[k]
+        self.col, self.row = (P[k, 0] - dem.x_origin) / c, (dem.y_origin - P[k, 1]) / c
+        self.a, self.b = dX[k] / d1[k] / c, -dY[k] / d1[k] / c  # columns, rows per horizontal metre
+        with np.errstate(divide="ignore"):  # +inf for a ray parallel to an axis (also for -0.0)
+            self.inv_a = np.where(self.a == 0, np.inf, 1 / self.a)
+            self.inv_b = np.where(self.b == 0, np.inf, 1 / self.b)
+        self.t0 = np.zeros(k.size)
+        self.i = np.clip(np.floor(self.row), 0, self.ny - 1).astype(np.intp)
+        self.j = np.clip(np.floor(self.col), 0, self.nx - 1).astype(np.intp)
+        self.si, self.sj = np.sign(self.b).astype(np.intp), np.sign(self.a).astype(np.intp)
+        self.alive = k.size
+
+    def step(self, coef: np.ndarray) -> np.ndarray:
+        """Test every ray on its current DEM cell, move it into the next; the rays that hit (bool, shape (n,))."""
+        i, j, a, b = self.i, self.j, self.a, self.b
+        with np.errstate(invalid="ignore"):  # 0 x inf: a ray parallel to the axis, on an edge, never crosses it
+            tc = np.nan_to_num((j + (self.sj >= 0) - self.col) * self.inv_a, nan=np.inf)  # to the next column edge ...
+            tr = np.nan_to_num((i + (self.si >= 0) - self.row) * self.inv_b, nan=np.inf)  # ... and row edge, m
+        across_col = tc <= tr
+        t1 = np.minimum(np.minimum(tc, tr), self.end)
+        lo = np.maximum(self.t0, self.t_min)
+        z, bu, bv, e = (c.take(i * self.nx + j) for c in coef)
+        u0, v0 = self.col - j, self.row - i
+        A = z + bu * u0 + bv * v0 + e * u0 * v0 - self.Z  # surface minus ray at t = 0 ...
+        B = bu * a + bv * b + e * (u0 * b + v0 * a) - self.s  # ... its slope ...
+        E = e * a * b  # ... and its curvature: f(t) = A + B t + E t^2 on [lo, t1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tv = np.minimum(np.maximum(-B / (2 * E), lo), t1)
+            f = np.maximum(A + (B + E * lo) * lo, A + (B + E * t1) * t1)
+            f = np.where(E < 0, np.maximum(f, A + (B + E * tv) * tv), f)
+        hit = (lo <= t1) & (f >= 0)  # NaN (a no-data corner) compares False
+        self.j, self.i, self.t0 = j + self.sj * across_col, i + self.si * ~across_col, t1
+        done = hit | (t1 >= self.end) | (self.i.view(np.uintp) >= self.ny) | (self.j.view(np.uintp) >= self.nx)
+        self.alive = self.index.size - int(np.count_nonzero(done))
+        if self.alive < 0.75 * self.index.size:
+            for name in self.ARRAYS:
+                setattr(self, name, getattr(self, name)[~done])
+        else:  # inert: nowhere to go, nothing to hit
+            self.end[done], self.si[done], self.sj[done], self.i[done], self.j[done] = -np.inf, 0, 0, 0, 0
+        return hit
+
+
 @dataclass
 class DepthMap:
-    """First-surface distances on a coarse grid of image points (see the module notes).
+    """First-surface distances on a coarse grid of image points (:func:`depth_map`).
 
     Attributes
     ----------
@@ -231,7 +346,9 @@ class DepthMap:
     ground : ndarray, shape (ny, nx, 3)
         The first surface points, m (NaN where none).
     ambiguous : ndarray of bool, shape (ny - 1, nx - 1)
-        Coarse cells where the interpolated distance is not trusted.
+        Coarse cells where bilinear interpolation of the distance is not trusted: a
+        corner's second difference exceeds the tolerance (an occlusion edge, where the
+        distance jumps from a ridge to the ground behind it), or a corner ray misses the DEM.
     tolerance : float
         m.
     spacing : float
@@ -245,34 +362,6 @@ class DepthMap:
     ambiguous: np.ndarray = field(repr=False)
     tolerance: float = 1.0
     spacing: float = 8.0
-
-    def at(self, rows: npt.ArrayLike, cols: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Interpolated distance (float32, m) and the ambiguity flag at pixel positions (rows, cols)."""
-        gr, gc = self._position(rows, cols)
-        d = ndimage.map_coordinates(self._finite, np.stack([gr, gc]), order=1, mode="nearest", output=np.float32)
-        return d, self.ambiguous[self._cell(gr, gc)]
-
-    def cell_of(self, rows: npt.ArrayLike, cols: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Indices (i, j) of the coarse cells that contain pixel positions (rows, cols), clipped to the map."""
-        return self._cell(*self._position(rows, cols))
-
-    def _position(self, rows: npt.ArrayLike, cols: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Fractional (row, col) in the coarse grid of pixel positions, float32."""
-        gr = (np.asarray(rows, dtype=np.float32) - np.float32(self.rows[0])) * np.float32(1.0 / self._step_r)
-        gc = (np.asarray(cols, dtype=np.float32) - np.float32(self.cols[0])) * np.float32(1.0 / self._step_c)
-        return gr, gc
-
-    def _cell(self, gr: np.ndarray, gc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return (
-            np.clip(gr.astype(np.intp), 0, self.ambiguous.shape[0] - 1),
-            np.clip(gc.astype(np.intp), 0, self.ambiguous.shape[1] - 1),
-        )
-
-    def __post_init__(self) -> None:
-        self._step_r = (self.rows[-1] - self.rows[0]) / (self.rows.size - 1)
-        self._step_c = (self.cols[-1] - self.cols[0]) / (self.cols.size - 1)
-        # inf cannot be interpolated; such corners are ambiguous anyway
-        self._finite = np.where(np.isfinite(self.distance), self.distance, np.float32(1e9)).astype(np.float32)
 
 
 def depth_map(
@@ -290,7 +379,7 @@ def depth_map(
         GSD, at least 2 px).
     tolerance : float
         Depth tolerance, m: the threshold of the second differences that mark a coarse
-        cell as ambiguous (see the module notes).
+        cell as ambiguous (see :class:`DepthMap`).
 
     Returns
     -------
@@ -374,100 +463,58 @@ class Occlusion:
 
     Parameters
     ----------
-    photo, sensor, dem
-    depth : DepthMap
+    photo : Photo
+    dem : DEM
+    horizon : Horizon
+        From :func:`polar_horizon` for the orthophoto's area.
     tolerance : float
-        Depth tolerance, m.
-    step : float
-        Smallest step of the exact ray march (:func:`hidden_from_camera`), m.
+        m along the ray.
 
-    ``prepare`` runs the test on every k-th row and column of the grid and marks the
-    depth-map cells into which hidden ground projects, one cell around them and the
-    ambiguous cells connected to them; the full grid is then tested only where its
-    cells fall into marked depth-map cells, so the cost follows the hidden area, not the
-    grid size.  Hidden strips narrower than the pre-pass spacing that lie apart from any
-    other hidden ground can be missed.
+    Called by the block engine with a block's X (cols,), Y (rows,), heights Z (rows, cols),
+    pixel positions and candidate cells; returns the hidden cells.  ``exact`` counts the
+    cells that :func:`hidden_exact` decided, ``tested`` all cells asked about.
     """
 
-    def __init__(self, photo: Photo, sensor: Sensor, dem: DEM, depth: DepthMap, tolerance: float, step: float) -> None:
-        self.photo, self.sensor, self.dem, self.depth = photo, sensor, dem, depth
+    def __init__(self, photo: Photo, dem: DEM, horizon: Horizon, tolerance: float) -> None:
+        self.photo, self.dem, self.horizon = photo, dem, horizon
         self.tol = float(tolerance)
-        self.step = float(step)  # smallest step of the exact ray march, m
-        self.lipschitz = dem_lipschitz(dem)
+        self.coefficients = bilinear_coefficients(dem)
         self.exact = 0
         self.tested = 0
-        self.marked = None
         self._lock = threading.Lock()
-
-    def hidden(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """Hidden flags of single cells: X, Y float64, Z, rows, cols float32, all shape (n,)."""
-        p = self.photo
-        dX, dY = (X - p.X0).astype(np.float32), (Y - p.Y0).astype(np.float32)
-        dZ = Z - np.float32(p.Z0)
-        dist = np.sqrt(dX * dX + dY * dY + dZ * dZ)
-        D, amb = self.depth.at(rows, cols)
-        hidden = (dist - D > np.float32(self.tol)) & ~amb
-        n = int(np.count_nonzero(amb))
-        if n:
-            ground = np.column_stack([X[amb], Y[amb], Z[amb].astype(float)])
-            hidden[amb], _ = hidden_from_camera(
-                p, self.dem, ground, tolerance=self.tol, step=self.step, lipschitz=self.lipschitz
-            )
-        with self._lock:
-            self.exact += n
-            self.tested += X.size
-        return hidden
-
-    def prepare(self, grid: Georeference, step: int) -> None:
-        """Mark the depth-map cells that hidden ground projects into, from every ``step``-th cell."""
-        depth = self.depth
-        marked = np.zeros(depth.ambiguous.shape, dtype=bool)
-        rows_n, cols_n = grid.shape
-        coarse = Georeference(
-            grid.x_origin, grid.y_origin, grid.cell_size * step, (-(-rows_n // step), -(-cols_n // step))
-        )
-        heights = DemHeights(self.dem, coarse)
-        X, Y = coarse.cell_centres()
-        for s in range(0, Y.size, 64):
-            Ys = Y[s : s + 64]
-            Z = heights(X, Ys, None, None)
-            ok = np.isfinite(Z)
-            Z = np.where(ok, Z, np.float32(self.photo.Z0 - 1.0))
-            x, y = collinearity_grid(self.photo, X, Ys, Z)
-            rows, cols = self.sensor.photo_to_pixel(x, y)
-            ok &= self.sensor.inside(rows, cols) & self._in_front(X, Ys, Z)
-            if not ok.any():
-                continue
-            jr, jc = np.nonzero(ok)
-            hid = self.hidden(X[jc], Ys[jr], Z[ok], rows[ok], cols[ok])
-            if hid.any():
-                ir, ic = depth.cell_of(rows[ok][hid], cols[ok][hid])
-                marked[ir, ic] = True
-        if marked.any():
-            # one cell around, and along the ambiguous cells (the occlusion edges) that touch them: the edges of a
-            # hidden area are where the pre-pass, marching in coarse steps, may miss rays that graze a crest
-            marked = ndimage.binary_dilation(marked, np.ones((3, 3), bool))
-            marked = ndimage.binary_propagation(marked, np.ones((3, 3), bool), mask=marked | depth.ambiguous)
-        self.marked = marked
-        self.prepass_step = step
-
-    def _in_front(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
-        m = self.photo.M[2]
-        q = (m[0] * (X - self.photo.X0))[None, :] + (m[1] * (Y - self.photo.Y0))[:, None] + m[2] * (Z - self.photo.Z0)
-        return q < 0
 
     def __call__(
         self, X: np.ndarray, Y: np.ndarray, Z: object, rows: np.ndarray, cols: np.ndarray, cand: np.ndarray
     ) -> np.ndarray:
-        out = np.zeros(cand.shape, dtype=bool)
-        if self.marked is not None:
-            if not self.marked.any():
-                return out
-            ir, ic = self.depth.cell_of(rows, cols)
-            cand = cand & self.marked[ir, ic]
-        if not cand.any():
-            return out
-        jr, jc = np.nonzero(cand)
-        Zc = Z[cand] if np.ndim(Z) else np.full(jr.size, Z, dtype=np.float32)
-        out[cand] = self.hidden(X[jc], Y[jr], Zc, rows[cand], cols[cand])
-        return out
+        if np.ndim(Z) == 0:
+            Z = np.full(cand.shape, Z, dtype=np.float32)
+        hidden = np.zeros(cand.shape, dtype=bool)
+        box, far_clear, near_clear, hidden_box = self.horizon.classify_box(X, Y, Z)
+        n = 0
+        if box is not None:  # outside the box every cell is visible
+            inside = cand[box]
+            hidden_box &= inside
+            near = inside & far_clear & ~near_clear  # only the near band in doubt: the finer slope test first
+            Xb, Yb, Zb = X[box[1]], Y[box[0]], Z[box]
+            if near.any():
+                jr, jc = np.nonzero(near)
+                near[jr, jc] = ~self.horizon.corridor_clear(Xb[jc], Yb[jr], Zb[jr, jc])
+            n = self._exact(hidden_box, Xb, Yb, Zb, *np.nonzero(near | (inside & ~far_clear & ~hidden_box)))
+            hidden[box] = hidden_box
+        with self._lock:
+            self.exact += n
+            self.tested += int(np.count_nonzero(cand))
+        return hidden
+
+    def _exact(
+        self, hidden: np.ndarray, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, jr: np.ndarray, jc: np.ndarray
+    ) -> int:
+        """Decide cells (jr, jc) of a block by :func:`hidden_exact`, into ``hidden``; how many."""
+        if jr.size:
+            Xu, Yu, Zu = X[jc], Y[jr], Z[jr, jc]
+            ground = np.column_stack([Xu, Yu, Zu.astype(float)])
+            reach = self.horizon.reach(Xu, Yu, Zu)
+            hidden[jr, jc], _ = hidden_exact(
+                self.photo, self.dem, ground, tolerance=self.tol, reach=reach, coefficients=self.coefficients
+            )
+        return int(jr.size)
