@@ -36,6 +36,7 @@ import numpy.typing as npt
 
 from ._checks import instance_of, number
 from .collinearity import image_ray
+from .crs import CRS
 from .dem import DEM
 from .errors import BehindCameraError, InputError, OutsideDemError
 from .grid import Bounds, Georeference, check_bounds
@@ -108,6 +109,7 @@ def orthophoto(
     threads: int = 2,
     max_bytes: int | None = None,
     prepass: int | None = None,
+    crs: CRS | str | None = None,
 ) -> Orthophoto:
     """Orthophoto by differential rectification on a DEM, with occlusion masking.
 
@@ -144,6 +146,9 @@ def orthophoto(
         Source pixels without data.
     epsg : int, optional
         EPSG code of the ground system (default: the DEM's).
+    crs : CRS or str, optional
+        The ground CRS (``"EPSG:n"``, a PROJ string or WKT, see :func:`photolib.crs.parse_crs`),
+        written into the GeoTIFF; default: the DEM's (when neither ``epsg`` nor ``crs`` is given).
     out, mask_out : str or Path, optional
         Write the orthophoto (and the cell codes) as GeoTIFF, block by block.
     block_rows : int, optional
@@ -197,7 +202,8 @@ def orthophoto(
             f"the camera of photo {photo.name!r} (Z0 = {photo.Z0} m); check Z0 and the DEM's "
             f"height datum"
         )
-    epsg = dem.epsg if epsg is None else epsg
+    if epsg is None and crs is None:
+        epsg, crs = dem.epsg, dem.crs
     if grid is None and bounds is None:
         _check_horizon(photo, sensor)  # before following rays to the horizon through the whole DEM
     footprint, status = footprint_on_dem(photo, sensor, dem)
@@ -206,7 +212,7 @@ def orthophoto(
         if gsd is None:
             coarse = Georeference.from_bounds(*bounds, dem.cell_size)
             gsd = nominal_gsd(photo, sensor, min(DemHeights(dem, coarse).mean, photo.Z0 - 1.0))
-        grid = Georeference.from_bounds(*bounds, gsd, epsg=epsg)
+        grid = Georeference.from_bounds(*bounds, gsd, epsg=epsg, crs=crs)
     heights = DemHeights(dem, grid)
     if heights.z_range[1] >= photo.Z0:
         raise BehindCameraError(

@@ -131,3 +131,29 @@ def test_mosaic_refuses_unusable_input_with_exit_2(extra, message, tmp_path):
     argv = ["mosaic", NGI, *(str(a).replace("{tmp}", str(tmp_path)) for a in extra)]
     code, out, err = run(argv)
     assert code == 2 and out == "" and message in err and "Traceback" not in err
+
+
+def test_ortho_of_a_real_photo_carries_the_project_crs(tmp_path):
+    """The README's command: an NGI photo on the GDAL-written DEM, with the PROJ crs of ngi.json."""
+    out = tmp_path / "o.tif"
+    code, text, errors = run(
+        [
+            "ortho",
+            str(data_path("ngi.json")),
+            "--photo",
+            "0182",
+            "--image",
+            str(data_path("ngi/3324c_2015_1004_05_0182_RGB.tif")),
+            "--dem",
+            str(data_path("ngi/dem.tif")),
+            "--out",
+            str(out),
+            "--gsd",
+            "24",
+        ]
+    )
+    assert code == 0, errors
+    raster = read_geotiff(out)
+    assert raster.georef.crs is not None and raster.georef.crs == read_dem(data_path("ngi/dem.tif")).crs
+    assert raster.georef.crs.to_proj().startswith("+proj=tmerc")
+    assert 0.5 < raster.valid.mean() < 1.0

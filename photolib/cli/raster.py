@@ -30,7 +30,7 @@ from photolib import (
     read_image,
     rectify_object_space,
 )
-from photolib.grid import epsg_from_crs
+from photolib.crs import parse_crs
 
 from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
 from .outputs import AtomicOutputs, check_distinct, check_inputs
@@ -142,7 +142,7 @@ class _Inputs(NamedTuple):
     photo: Any
     sensor: Any
     image: Any
-    epsg: int | None
+    crs: Any
     dem: Any
 
 
@@ -157,14 +157,14 @@ def _inputs(args: argparse.Namespace) -> _Inputs:
         image = read_image(args.image)
     sensor.check_image(image, what=f"image '{args.image}'")
     with naming_file(args.file, InputError):
-        epsg = epsg_from_crs(project.crs)
+        crs = parse_crs(project.crs)
     dem = None
     if args.dem:
         with reading(args.dem, "the DEM"):
             dem = read_dem(args.dem)
-    if dem is not None and epsg is not None and dem.epsg is not None and dem.epsg != epsg:
-        raise InputError(f"the DEM is in EPSG:{dem.epsg} but the project file says {project.crs}")
-    return _Inputs(target, mask, photo, sensor, image, epsg, dem)
+    if dem is not None and crs is not None and dem.crs is not None and dem.crs != crs:
+        raise InputError(f"the DEM is in {dem.crs} but the project file says {project.crs}")
+    return _Inputs(target, mask, photo, sensor, image, crs, dem)
 
 
 def _check_out(path: str, what: str = "output") -> Path:
@@ -244,7 +244,7 @@ def _write(
                 bounds=args.bounds,
                 resampling=args.resampling,
                 nodata=args.nodata,
-                epsg=i.epsg,
+                crs=i.crs,
                 out=target,
                 mask_out=mask,
                 **options,
