@@ -59,6 +59,7 @@ __all__ = [
     "parse_project",
     "EO_KEYS",
     "MAX_PROJECT_BYTES",
+    "read_project_bytes",
     "RAD_ANGLE_LIMIT",
     "RAD_TILT_LIMIT",
 ]
@@ -426,8 +427,16 @@ def _regular_file(path: Path, st: os.stat_result) -> None:
         )
 
 
-def _read_bytes(path: Path) -> bytes:
-    """The bytes of a regular file of sane size: checked by stat before opening, and again once opened."""
+def read_project_bytes(path: str | os.PathLike) -> bytes:
+    """The bytes of a project file: a regular file of at most :data:`MAX_PROJECT_BYTES`, checked by stat
+    before opening (a FIFO never blocks) and again once opened.
+
+    Raises
+    ------
+    ProjectFileError
+        A missing, special, unreadable or oversized file, naming it.
+    """
+    path = Path(path)
     try:
         _regular_file(path, os.stat(path))
         # O_NONBLOCK: if the path became a FIFO since the stat, opening it does not wait for a writer.
@@ -535,7 +544,7 @@ def load_project(path: str | os.PathLike) -> Project:
     ['1', '2']
     """
     path = Path(path)
-    data = _read_bytes(path)
+    data = read_project_bytes(path)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:

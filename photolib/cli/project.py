@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import json
 import os
-import stat
 import warnings
 from array import array
 from collections.abc import Sequence
@@ -34,7 +33,7 @@ import numpy as np
 
 from photolib import Project, ProjectFileError, load_project
 from photolib._checks import shorten
-from photolib.io import MAX_PROJECT_BYTES, parse_project
+from photolib.io import parse_project, read_project_bytes
 
 __all__ = ["Observations", "read_project"]
 
@@ -219,17 +218,15 @@ def _refuse_duplicates(keys: list[str]) -> None:
 def _document(path: Path) -> tuple[Any, _Collector] | None:
     """The parsed JSON of a regular file of sane size, its points collected; None if anything is unusual."""
     try:
-        st = os.stat(path)
-        if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_PROJECT_BYTES:
-            return None
-        # O_NONBLOCK: if the path became a FIFO since the stat, opening it does not wait for a writer
-        with open(os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)), "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                return None
-            text = fh.read(MAX_PROJECT_BYTES + 1).decode("utf-8")
+        text = read_project_bytes(path).decode("utf-8")
         collector = _Collector()
         return json.loads(text, object_pairs_hook=collector.hook, parse_constant=float), collector
-    except (OSError, ValueError, RecursionError, MemoryError):  # ValueError: not UTF-8, not JSON, a repeated key
+    except (
+        ProjectFileError,
+        ValueError,
+        RecursionError,
+        MemoryError,
+    ):  # ValueError: not UTF-8, not JSON, a repeated key
         return None
 
 
