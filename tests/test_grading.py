@@ -101,3 +101,29 @@ def test_command_csv_and_exit_status(tmp_path):
 
 def test_every_graded_notebook_exists():
     assert all((STUDENT / name).exists() for name in GRADED)
+
+
+def _check_cells(nb):
+    return [
+        c for c in nb["cells"] if c["cell_type"] == "code" and c.get("metadata", {}).get("nbgrader", {}).get("grade")
+    ]
+
+
+@pytest.mark.parametrize("name", sorted(GRADED))
+def test_every_solution_notebook_scores_full_marks(name):
+    """The stored outputs (which nbval re-executes and compares) show each check cell's full score.
+
+    Together with nbval this extends the executed grading above to every graded notebook without
+    running them all here: the score a check cell returns is the points of its nbgrader metadata.
+    """
+    nb = json.loads((SOLUTIONS / name).read_text(encoding="utf-8"))
+    cells = _check_cells(nb)
+    assert len(cells) >= len(GRADED[name]), "every graded exercise has its check cell"
+    for c in cells:
+        points = c["metadata"]["nbgrader"]["points"]
+        results = [o for o in c["outputs"] if o["output_type"] == "execute_result"]
+        assert results, c["source"]
+        assert float(results[-1]["data"]["text/plain"]) == float(points), (name, c["metadata"]["nbgrader"]["grade_id"])
+    variables = {var for _, var, _ in GRADED[name]}
+    sources = "\n".join("".join(c["source"]) for c in nb["cells"])
+    assert all(f"{v} = " in sources for v in variables), "the answer variables the grader reads are defined"
