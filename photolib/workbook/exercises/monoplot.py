@@ -31,12 +31,13 @@ from .dlt_collinearity import EXERCISE_POINTS
 from .feedback import ExerciseReport, answer_dict, closest_hint, grade_points, missing, same_status
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, units_hint
 
-__all__ = ["MONOPLOT_DEM", "check_exercise_monoplot"]
+__all__ = ["MONOPLOT_DEM", "MONOPLOT_HINTS", "ray_or_terrain_hint", "check_exercise_monoplot"]
 
 #: The DEM file of the monoplotting exercise (in the workbook's data folder).
 MONOPLOT_DEM = "terrain_dem.asc"
 
-_MONOPLOT_HINTS = {
+#: The hints of the monoplotting exercises, by mistake (notebook 05; shared with its steps exercise).
+MONOPLOT_HINTS = {
     "first pass": "this is point 1 of the lecture's loop, where the ray meets the plane at the mean height: "
     "read the DEM height there, intersect the ray again at that height, and repeat until the "
     "planimetric and the height change are both below 0.001 m",
@@ -114,16 +115,20 @@ def _monoplot_variants(
     return out
 
 
-def _ray_or_terrain_hint(a: np.ndarray, centre: np.ndarray, ray: np.ndarray, dem: DEM, tolerance: float) -> str | None:
-    """The "on ray" hint (on the image ray, not on the terrain) or the "on terrain" hint (the other way round)."""
+def ray_or_terrain_hint(a: np.ndarray, centre: np.ndarray, ray: np.ndarray, dem: DEM, tolerance: float) -> str | None:
+    """The "on ray" hint (on the image ray, not on the terrain) or the "on terrain" hint (the other way round), or None.
+
+    ``a`` is the answer (X, Y, Z), ``centre`` the perspective centre, ``ray`` the image ray's direction
+    (ground frame, unit length), all in m; both tests use ``tolerance``, m.
+    """
     off_ray = float(np.linalg.norm(np.cross(a - centre, ray)))
     h = dem.height(a[0], a[1], outside="mask")
     off_terrain = np.inf if np.ma.is_masked(h) else abs(float(h) - a[2])
     in_front = float(np.dot(a - centre, ray)) > 0
     if in_front and off_ray <= tolerance and off_terrain > tolerance:
-        return _MONOPLOT_HINTS["on ray"]
+        return MONOPLOT_HINTS["on ray"]
     if off_terrain <= tolerance and off_ray > tolerance:
-        return _MONOPLOT_HINTS["on terrain"]
+        return MONOPLOT_HINTS["on terrain"]
     return None
 
 
@@ -187,10 +192,10 @@ def check_exercise_monoplot(
     def hint_for(k: int, a: np.ndarray, d: float) -> str | None:
         key = closest_hint(a, variants, k, max(tolerance, 1e-3 * d))
         if key is not None:
-            return _MONOPLOT_HINTS[key].format(photo=photo, coords=coords)
+            return MONOPLOT_HINTS[key].format(photo=photo, coords=coords)
         if np.linalg.norm(a[[1, 0, 2]] - reference[k]) <= tolerance:
-            return _MONOPLOT_HINTS["swapped"]
-        return units_hint(a, reference[k], tolerance) or _ray_or_terrain_hint(
+            return MONOPLOT_HINTS["swapped"]
+        return units_hint(a, reference[k], tolerance) or ray_or_terrain_hint(
             a, photos[photo].centre, rays[k], dem, tolerance
         )
 
