@@ -2,11 +2,14 @@
 
 Both commands read the photo's orientation and its camera's ``"sensor"`` entry from a project
 file, read the image, and write a tiled, deflate-compressed GeoTIFF with an ESRI world file
-beside it (:func:`photolib.rectify_object_space`, :func:`photolib.orthophoto`). A one-line
-summary goes to stdout. The outputs are written atomically (:mod:`photolib.cli.outputs`) and
-the grid's size is checked before the library allocates it. Exit status 0 on success, 1 when
-no cell of the output has data, 2 when the input cannot be used (one or two lines on stderr,
-never a traceback).
+beside it (:func:`photolib.rectify_object_space`, :func:`photolib.orthophoto`). ``rectify
+--model homography|dlt`` fits the photo-to-ground transformation to the photo's ground control
+points instead of using an orientation (:func:`photolib.rectify_with_homography`,
+:func:`photolib.rectify_with_dlt`; the GCPs as ``resect`` reads them, :mod:`photolib.cli.gcps`)
+and reports the fit on stdout. A one-line summary goes to stdout. The outputs are written
+atomically (:mod:`photolib.cli.outputs`) and the grid's size is checked before the library
+allocates it. Exit status 0 on success, 1 when no cell of the output has data, 2 when the input
+cannot be used (one or two lines on stderr, never a traceback).
 """
 
 from __future__ import annotations
@@ -20,22 +23,32 @@ import numpy as np
 
 from photolib import (
     RESAMPLING,
+    CriticalConfigurationError,
+    Georeference,
     ImageFileError,
     InputError,
+    InsufficientControlError,
     PhotolibError,
+    dlt_resection,
     image_footprint,
     nominal_gsd,
     orthophoto,
+    projective_transformation,
     read_dem,
     read_image,
     rectify_object_space,
+    rectify_with_dlt,
+    rectify_with_homography,
 )
 from photolib.crs import parse_crs
+from photolib.gcp import MIN_POINTS
+from photolib.rectify_control import dlt_footprint
 
 from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
+from .gcps import add_gcps_argument, read_gcps
 from .outputs import AtomicOutputs, check_distinct, check_inputs
 
-__all__ = ["RECTIFY", "ORTHO", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
+__all__ = ["RECTIFY", "ORTHO", "MODELS", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
 
 _COMMON = """
 The photo's camera needs a "sensor" entry in the project file:
@@ -63,6 +76,21 @@ Object-space rectification of one photo onto a horizontal plane (lecture 5, sect
 the grid's cell size is the GSD (default: pixel size x (Z0 - Z) / f), its extent the
 image corners on the plane; every cell is mapped into the photo by the collinearity
 equations and resampled. The plane height is --height, or the mean height of --dem.
+
+--model chooses how a ground cell goes into the photo (lecture 5, exercise 5.3):
+  collinearity  the photo's orientation in the project file (default);
+  homography    a 2D projective transformation fitted to >= 4 GCPs (method 1): onto the
+                GCPs' own plane, no height (--height and --dem do not apply); relief off
+                that plane stays in the result;
+  dlt           the 11-parameter DLT fitted to >= 6 GCPs not in one plane (method 2), onto
+                the plane --height (or the mean height of --dem).
+homography and dlt need no orientation (the photo may have its camera only). GCPs as resect reads
+them: --gcps CSV (point,x,y,X,Y,Z: mm, m), or the project file's "control" points measured on
+--photo under "points" (the others are left out). Default cell size: the footprint's area
+divided by the pixel count, square-rooted. One line on stdout reports the fit: the number of
+GCPs, the RMS of the GCPs' residual vectors (m on the ground for the homography, mm in the
+image for the DLT) and the GCP with the largest. Refused (exit 2): fewer GCPs than the model
+needs, GCPs on a line (or, for the DLT, in one plane), no GCP measured on --photo.
 """
     + _COMMON
 )
@@ -113,11 +141,18 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
 
 
+#: The ``rectify --model`` choices: the photo's orientation, or a transformation fitted to GCPs.
+MODELS = ("collinearity", "homography", "dlt")
+
+
 def add_rectify_arguments(r: argparse.ArgumentParser) -> None:
     """The arguments of ``rectify``."""
     _add_common(r)
     r.add_argument("--height", type=finite_float, metavar="Z", help="plane height, m (default: mean height of --dem)")
     r.add_argument("--dem", metavar="DEM", help="DEM (.asc or .tif) whose mean height is the plane height")
+    models = "collinearity: the photo's orientation (default); homography: fitted to >= 4 GCPs, no height; dlt: >= 6"
+    r.add_argument("--model", choices=MODELS, default="collinearity", help=models + " GCPs not in one plane")
+    add_gcps_argument(r, "--model homography|dlt: ")
 
 
 def add_ortho_arguments(o: argparse.ArgumentParser) -> None:
@@ -144,15 +179,21 @@ class _Inputs(NamedTuple):
     image: Any
     crs: Any
     dem: Any
+    gcps: Any = None
 
 
 def _inputs(args: argparse.Namespace) -> _Inputs:
     target = _check_out(args.out)
     mask = _check_out(args.mask, "mask") if args.mask else None
-    inputs = {"the project file": args.file, "--image": args.image, "--dem": args.dem}
+    gcps = getattr(args, "gcps", None)
+    inputs = {"the project file": args.file, "--image": args.image, "--dem": args.dem, "--gcps": gcps}
     check_inputs({"--image": args.image, "--dem": args.dem})  # the project file: load_project checks it
     check_distinct(inputs, {"--out": args.out, "--mask": args.mask})
-    project, _, photo, sensor = load_photo(args, "photo", "sensor")
+    if _fitted(args):  # no orientation needed: the GCPs (read before the image) fix the transformation
+        project, points, sensor = load_photo(args, "sensor")
+        photo, gcps = None, _gcps(args, project, points)
+    else:
+        project, _, photo, sensor = load_photo(args, "photo", "sensor")
     with reading(args.image, "the image"):
         image = read_image(args.image)
     sensor.check_image(image, what=f"image '{args.image}'")
@@ -164,7 +205,7 @@ def _inputs(args: argparse.Namespace) -> _Inputs:
             dem = read_dem(args.dem)
     if dem is not None and crs is not None and dem.crs is not None and dem.crs != crs:
         raise InputError(f"the DEM is in {dem.crs} but the project file says {project.crs}")
-    return _Inputs(target, mask, photo, sensor, image, crs, dem)
+    return _Inputs(target, mask, photo, sensor, image, crs, dem, gcps)
 
 
 def _check_out(path: str, what: str = "output") -> Path:
@@ -199,9 +240,14 @@ def _grid_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> tu
                 xmin, ymin, xmax, ymax = max(xmin, dx0), max(ymin, dy0), min(xmax, dx1), min(ymax, dy1)
     except PhotolibError:
         return None
-    with np.errstate(over="ignore"):  # float arithmetic: a size beyond any integer is infinity, still refused
+    return (*_cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
+
+
+def _cell_counts(xmin: float, ymin: float, xmax: float, ymax: float, gsd: float) -> tuple[float, float]:
+    """(columns, rows) of a grid over the area, as floats: a size beyond any integer is infinity, still refused."""
+    with np.errstate(over="ignore"):
         cols, rows = (float(np.ceil(max(extent, 0.0) / gsd)) + 1.0 for extent in (xmax - xmin, ymax - ymin))
-    return cols, rows, gsd
+    return cols, rows
 
 
 def _check_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> None:
@@ -209,7 +255,10 @@ def _check_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> N
     size = _grid_size(args, i, height)
     if size is None:
         return
-    cols, rows, gsd = size
+    _refuse_size(args, i, *size)
+
+
+def _refuse_size(args: argparse.Namespace, i: _Inputs, cols: float, rows: float, gsd: float) -> None:
     cells = cols * rows
     if cells > args.max_cells:
         per_cell = np.asarray(i.image).dtype.itemsize * (np.asarray(i.image).shape[2] if np.ndim(i.image) == 3 else 1)
@@ -227,10 +276,11 @@ def _write(
     err: TextIO,
     make: Callable[..., Any],
     *extra: Any,
+    report: str | None = None,
     **options: Any,
 ) -> int:
     """``make(photo, sensor, image, *extra, **options, ...)`` writes the GeoTIFF into temporaries that
-    replace the outputs only when complete; print its one-line summary."""
+    replace the outputs only when complete; print ``report`` (if any) and its one-line summary."""
     try:
         with AtomicOutputs() as outputs:
             target = outputs.temporary(i.target)
@@ -252,6 +302,8 @@ def _write(
             outputs.commit()
     except OSError as e:
         raise ImageFileError(f"cannot write '{i.target}': {e.strerror or e}") from None
+    if report:
+        print(report, file=out)
     print(f"wrote {i.target} and {i.target.with_suffix('.tfw').name}: {result.summary()}", file=out)
     if not result.counts.get("valid"):
         shares = ", ".join(
@@ -265,12 +317,125 @@ def _write(
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- rectify --model homography|dlt
+
+#: The library's name (:data:`photolib.gcp.MIN_POINTS`) of each model fitted to GCPs.
+_METHOD = {"homography": "projective", "dlt": "dlt"}
+
+
+def _fitted(args: argparse.Namespace) -> bool:
+    """Whether the transformation is fitted to GCPs (``rectify --model homography|dlt``; ``ortho`` has no --model)."""
+    return getattr(args, "model", "collinearity") != "collinearity"
+
+
+def _check_model_options(args: argparse.Namespace) -> None:
+    """Refuse options that do not apply to ``--model``, before anything is read."""
+    if args.model == "collinearity" and args.gcps:
+        raise InputError(
+            "--gcps applies to --model homography and dlt only: --model collinearity (the default) "
+            "uses the photo's orientation in the project file"
+        )
+    if args.model == "homography" and (args.height is not None or args.dem):
+        raise InputError(
+            "--model homography maps the photo onto the GCPs' own plane: --height and --dem do not apply "
+            "(--model dlt rectifies onto the plane --height)"
+        )
+
+
+def _gcps(args: argparse.Namespace, project: Any, points: Any) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The photo's GCPs (:func:`photolib.cli.gcps.read_gcps`), at least as many as ``--model`` needs."""
+    ids, xy, ground = read_gcps(args, project, points)
+    need = MIN_POINTS[_METHOD[args.model]]
+    if len(ids) < need:
+        unmeasured = 0 if args.gcps else len(project.control) - len(ids)
+        raise InsufficientControlError(
+            f"--model {args.model} needs at least {need} GCPs, got {len(ids)} on photo {args.photo!r}"
+            + (
+                f" (the other {unmeasured} 'control' points of {args.file} are not measured on it)"
+                if unmeasured
+                else ""
+            )
+        )
+    return ids, xy, ground
+
+
+def _fit(args: argparse.Namespace, i: _Inputs) -> Any:
+    """The homography (:func:`photolib.projective_transformation`) or the DLT (:func:`photolib.dlt_resection`)."""
+    ids, xy, ground = i.gcps
+    try:
+        if args.model == "homography":
+            return projective_transformation(xy, ground, ids=ids)
+        return dlt_resection(xy, ground, ids=ids, name=args.photo)
+    except CriticalConfigurationError as e:
+        raise CriticalConfigurationError(
+            f"--model {args.model}, {len(ids)} GCPs of photo {args.photo!r}: {e}"
+        ) from None
+
+
+def _fit_report(args: argparse.Namespace, fit: Any, height: float | None) -> str:
+    """One line: the GCPs, the RMS of their residual vectors and the largest (m on the ground, or mm in the image)."""
+    ids, v = fit.point_ids, np.hypot(fit.residuals[:, 0], fit.residuals[:, 1])
+    k, unit = int(np.argmax(v)), "m" if args.model == "homography" else "mm"
+    line = (
+        f"{args.model} fitted to {len(ids)} GCPs of photo {args.photo} (redundancy {fit.redundancy}): "
+        f"RMS residual {float(np.sqrt(np.mean(v**2))):.4g} {unit}, largest {v[k]:.4g} {unit} at GCP {ids[k]}"
+    )
+    if args.model == "homography":
+        return line + f"; the GCPs' heights scatter {fit.plane_rms:.3g} m RMS about their plane"
+    return line + f"; plane Z = {height:g} m"
+
+
+def _homography_corners(transform: Any, sensor: Any) -> np.ndarray | None:
+    """Ground X, Y of the image corners; None when the horizon crosses the frame (the library refuses it)."""
+    w = np.column_stack([sensor.corners, np.ones(4)]) @ transform.matrix[2]
+    return transform.apply(sensor.corners) if np.all(w > 0) else None
+
+
+def _fitted_grid(args: argparse.Namespace, i: _Inputs, corners: np.ndarray | None) -> Georeference | None:
+    """The output grid as the library makes it (the corners' bounding box, or --bounds, at --gsd or the
+    cell size that keeps the pixel count), with the project's CRS; refused above --max-cells. None
+    when a corner does not reach the ground (the library says why)."""
+    if corners is None or not np.all(np.isfinite(corners)):
+        return None
+    x, y = corners[:, 0], corners[:, 1]
+    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    gsd = args.gsd or float(np.sqrt(area / (i.sensor.width_px * i.sensor.height_px)))
+    xmin, ymin, xmax, ymax = args.bounds or (*corners.min(axis=0), *corners.max(axis=0))
+    _refuse_size(args, i, *_cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
+    return Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, crs=i.crs)
+
+
+def _rectify_fitted(args: argparse.Namespace, i: _Inputs, out: TextIO, err: TextIO, height: float | None) -> int:
+    """``rectify --model homography|dlt``: fit, report the fit, write the GeoTIFF on the grid of :func:`_fitted_grid`."""
+    fit = _fit(args, i)
+    if args.model == "homography":
+        corners = _homography_corners(fit, i.sensor)
+
+        def make(photo: None, sensor: Any, image: Any, *, crs: Any, **options: Any) -> Any:  # crs: the grid's
+            return rectify_with_homography(image, fit, sensor, **options)
+
+    else:
+        corners = dlt_footprint(fit.params, i.sensor.corners, height)[:, :2]
+
+        def make(photo: None, sensor: Any, image: Any, *, crs: Any, **options: Any) -> Any:
+            return rectify_with_dlt(image, fit, sensor, height, **options)
+
+    grid = _fitted_grid(args, i, corners)
+    return _write(args, i, out, err, make, grid=grid, report=_fit_report(args, fit, height))
+
+
 def run_rectify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``rectify``; returns the exit status (unusable input is raised as PhotolibError)."""
+    _check_model_options(args)
     i = _inputs(args)
+    if args.model == "homography":
+        return _rectify_fitted(args, i, out, err, None)
     if args.height is None and i.dem is None:
         raise InputError("rectify needs the plane height: give --height Z (m) or --dem DEM (its mean height)")
-    _check_size(args, i, args.height if args.height is not None else i.dem.mean_height)
+    height = args.height if args.height is not None else i.dem.mean_height
+    if args.model == "dlt":
+        return _rectify_fitted(args, i, out, err, height)
+    _check_size(args, i, height)
     return _write(args, i, out, err, rectify_object_space, height=args.height, dem=i.dem)
 
 
@@ -283,7 +448,11 @@ def run_ortho(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 #: The ``rectify`` entry of the command table.
 RECTIFY = Command(
-    "rectify", "object-space rectification onto a horizontal plane", _RECTIFY_HELP, add_rectify_arguments, run_rectify
+    "rectify",
+    "rectification onto a plane, by the orientation or a homography/DLT fitted to GCPs",
+    _RECTIFY_HELP,
+    add_rectify_arguments,
+    run_rectify,
 )
 #: The ``ortho`` entry of the command table.
 ORTHO = Command("ortho", "orthophoto on a DEM with occlusion masking", _ORTHO_HELP, add_ortho_arguments, run_ortho)

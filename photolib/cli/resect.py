@@ -16,7 +16,6 @@ import numpy as np
 
 from photolib import (
     InputError,
-    Project,
     ProjectFileError,
     collinearity,
     data_snooping,
@@ -28,8 +27,7 @@ from photolib import (
 from photolib.gcp import MIN_POINTS
 
 from .common import Command, add_sigma0_argument, cells, load_photo, write_results
-from .project import Observations
-from .tables import PointTable, read_points_csv
+from .gcps import GCPS, add_gcps_argument, read_gcp_csv, read_gcps
 
 __all__ = ["COMMAND", "add_arguments", "run", "read_gcp_csv", "GCPS", "PARAMETER_COLUMNS", "RESIDUAL_COLUMNS"]
 
@@ -72,19 +70,13 @@ needs, collinear or coplanar GCPs for the DLT, no convergence, malformed file or
 #: Columns of the first and the third table (the second is key,value).
 PARAMETER_COLUMNS = ("parameter", "value", "sigma", "unit")
 RESIDUAL_COLUMNS = ("point", "vx", "vy", "w_x", "w_y", "r_x", "r_y", "status")
-#: The ``--gcps`` CSV file.
-GCPS = PointTable("GCP", ("point", "x", "y", "X", "Y", "Z"), "image mm, ground m")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``resect``."""
     p.add_argument("file", metavar="FILE", help="project file (JSON, see photolib.io) with the photo's camera")
     p.add_argument("--photo", required=True, metavar="ID", help="id of the photo to orient")
-    p.add_argument(
-        "--gcps",
-        metavar="CSV",
-        help="GCPs as CSV with columns point,x,y,X,Y,Z (mm, m); default: the file's control points observed on --photo",
-    )
+    add_gcps_argument(p)
     p.add_argument(
         "--method",
         choices=("collinearity", "dlt"),
@@ -111,41 +103,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="--robust: seed of the RANSAC sampling (default 0)")
 
 
-def read_gcp_csv(path: str) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """GCPs from a CSV file with the header point,x,y,X,Y,Z.
-
-    Returns
-    -------
-    ids : list of str
-    xy : ndarray, shape (N, 2)
-        Image coordinates, mm.
-    ground : ndarray, shape (N, 3)
-        Ground coordinates, m.
-
-    Raises
-    ------
-    InputError
-        Missing file or columns, a non-numeric or non-finite value (with its line), a repeated id.
-
-    Examples
-    --------
-    >>> import tempfile, os
-    >>> with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as fh:
-    ...     print("point,x,y,X,Y,Z", file=fh)
-    ...     print("A,10.5,-3.25,1200.0,800.0,95.5", file=fh)
-    >>> ids, xy, ground = read_gcp_csv(fh.name)
-    >>> ids, xy.tolist(), ground.tolist()
-    (['A'], [[10.5, -3.25]], [[1200.0, 800.0, 95.5]])
-    >>> os.remove(fh.name)
-    """
-    ids, a = read_points_csv(path, GCPS)
-    return ids, a[:, :2], a[:, 2:]
-
-
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``resect``; returns the exit status (unusable input is raised as PhotolibError)."""
     project, points, camera = load_photo(args, "camera")
-    ids, xy, ground = read_gcp_csv(args.gcps) if args.gcps else _gcps_from_project(project, points, args)
+    ids, xy, ground = read_gcps(args, project, points)
     need = MIN_POINTS[args.method] + (1 if args.robust else 0)
     if len(ids) < need:
         raise InputError(
@@ -163,23 +124,6 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             raise ProjectFileError(f"{args.file}: photo {args.photo!r} has no exterior orientation for --initial file")
         initial = project.photos[args.photo]
     return _run_collinearity(args, camera, ids, xy, ground, initial, unit, out, err)
-
-
-def _gcps_from_project(
-    project: Project, points: Observations, args: argparse.Namespace
-) -> tuple[list[str], np.ndarray, np.ndarray]:
-    photo = args.photo
-    at, xy_all = points.on_photo(photo)
-    row = {points.ids[k]: j for j, k in enumerate(at.tolist())}
-    ids = [p for p in project.control if p in row]
-    if not ids:
-        raise ProjectFileError(
-            f"{args.file}: no control points observed on photo {photo!r} ({len(project.control)} 'control' "
-            "entries); give their image coordinates under 'points' or use --gcps CSV"
-        )
-    xy = xy_all[[row[p] for p in ids]]
-    ground = np.array([project.control[p] for p in ids])
-    return ids, xy, ground
 
 
 # --------------------------------------------------------------------------- collinearity
