@@ -11,14 +11,16 @@ monoplot
 resect
     Space resection of one photo from ground control points; three CSV tables to stdout.
 rectify, ortho
-    Object-space rectification onto a plane, orthophoto on a DEM; a GeoTIFF and its world file.
+    Object-space rectification onto a plane (from the orientation, or ``--model homography|dlt``
+    fitted to the photo's GCPs), orthophoto on a DEM; a GeoTIFF and its world file.
 match, mosaic
     Automatic tie points as a project file for intersect; the orthophoto mosaic of the photos.
 
 Each command is one entry of :data:`COMMANDS` (a :class:`~photolib.cli.common.Command`: name,
 help texts, arguments, run), in its own module; what they share is in :mod:`photolib.cli.common`
 (the error boundary), :mod:`~photolib.cli.project` (project files), :mod:`~photolib.cli.tables`
-(CSV in and out), :mod:`~photolib.cli.outputs` (checked inputs, atomic outputs) and
+(CSV in and out), :mod:`~photolib.cli.gcps` (ground control points for resect and rectify),
+:mod:`~photolib.cli.outputs` (checked inputs, atomic outputs) and
 :mod:`~photolib.cli.interrupts` (Ctrl-C and SIGTERM).
 
 Exit status: 0 when every point was computed, 1 when some points failed (each one is
