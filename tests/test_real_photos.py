@@ -5,12 +5,12 @@ import json
 
 import numpy as np
 import pytest
+from test_exercise_real_photos_steps import real_photos_reference
 
 from photolib import InputError, collinearity_intersection, read_dem
 from photolib.tiepoints import intersect_tracks
 from photolib.workbook.datasets import DATA_DIR, data_path
 from photolib.workbook.exercises import REAL_PHOTOS_EXERCISE, check_exercise_real_photos
-from photolib.workbook.exercises.real_photos import real_photos_reference
 from photolib.workbook.ngi import TIES_FILE, load_ties, ngi_project
 
 SCRIPT = DATA_DIR.parent / "scripts" / "make_ngi_ties.py"

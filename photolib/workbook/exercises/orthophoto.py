@@ -50,6 +50,13 @@ _ORTHO_HINTS = {
     "radians": RADIANS_HINT,
     "transpose": "M and R = M^T are mixed up: collinearity (ground -> image) uses M",
     "principal point": "the principal point is missing: x = x0 - f ..., y = y0 - f ...",
+    "f sign": "the sign of f is wrong: the collinearity equations are x = x0 - f (m11 dX + m12 dY + m13 dZ) / "
+    "(m31 dX + m32 dY + m33 dZ) and y = y0 - f (m21 dX + m22 dY + m23 dZ) / (the same), with dX = X - X0, "
+    "dY = Y - Y0, dZ = Z - Z0 and f > 0",
+    "pp sign": "the principal point has the wrong sign: x - x0 = -f (...) / (...), so x = x0 - f (...) / (...) and "
+    "y = y0 - f (...) / (...): x0, y0 are added to the projected point, not subtracted",
+    "metres": "x, y are in metres: photo coordinates are in mm, so keep x0, y0 and f in mm in "
+    "x = x0 - f (...) / (...) (or multiply by 1000)",
     "swapped xy": "x and y are swapped",
     "units": "a unit is off by a factor of 1000: image coordinates and f in mm, ground coordinates in m",
     "half pixel": "that is half a pixel off: pixel centres are at whole numbers, col = (x / p) + W/2 - 1/2, "
@@ -158,7 +165,11 @@ def _grade_height(g: _CellGrader, dem: DEM) -> None:
 
 
 def _grade_image(g: _CellGrader, ph: Photo, dem: DEM) -> None:
-    """x, y: collinearity of the cell's ground point; mistakes: radians, M^T, no principal point, the plane, f in m."""
+    """x, y: collinearity of the cell's ground point.
+
+    Mistakes: radians, M^T, no principal point, the sign of f (x = x0 + f ...), the sign of the principal
+    point (x = -x0 - f ...), the plane, f in m, x and y in m (x0, y0, f converted to m: x / 1000).
+    """
     if not g.open("x", "y"):
         return
     ground = [g.ref["X"], g.ref["Y"], g.ref["Z"]]
@@ -167,12 +178,18 @@ def _grade_image(g: _CellGrader, ph: Photo, dem: DEM) -> None:
     eo = (ph.omega, ph.phi, ph.kappa, ph.X0, ph.Y0, ph.Z0)
     f_m = Photo(Camera(cam.x0, cam.y0, cam.f / 1000.0), *eo, unit="rad")
     no_pp = Photo(Camera(0.0, 0.0, cam.f), *eo, unit="rad")
+    x, y = g.ref["x"], g.ref["y"]
     variants = [
         ("radians", _project(as_radians_mistake(ph), ground)),
         ("transpose", _project(transposed_mistake(ph), ground)),
         ("principal point", _project(no_pp, ground)),
+        ("f sign", (2 * cam.x0 - x, 2 * cam.y0 - y)),  # x = x0 + f (...) / (...)
+        ("pp sign", (x - 2 * cam.x0, y - 2 * cam.y0)),  # x = -x0 - f (...) / (...)
         ("plane", _project(ph, [ground[0], ground[1], dem.mean_height])),
         ("units", _project(f_m, ground)),
+        # x, y in m (x0, y0, f all converted to m), rather than the pixel size in m: that one gives rows and
+        # columns of tens of thousands of px, far outside the photo, which a student sees at once; x, y in m is silent
+        ("metres", (x / 1000.0, y / 1000.0)),
     ]
     for k in g.open("x", "y"):
         i = "xy".index(k)
@@ -235,8 +252,9 @@ def check_exercise_ortho_cell(
     student's own (wrong) earlier answers says so; otherwise the typical mistakes get a hint: the
     cell's corner instead of its centre, row and column swapped, rows counted northwards, the mean
     height or the nearest/bicubic DEM height, degrees as radians, M^T for M, no principal point,
-    the plane's image point, x and y swapped, mm/m, half a pixel, row not flipped, mm not divided by
-    the pixel size. The correct answer is never printed.
+    the wrong sign of f (x = x0 + f ...) or of the principal point (x = -x0 - f ...), the plane's
+    image point, x and y swapped, f in m, x and y answered in m, half a pixel, row not flipped, mm
+    not divided by the pixel size. The correct answer is never printed.
 
     Parameters
     ----------
