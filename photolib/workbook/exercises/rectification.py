@@ -44,6 +44,12 @@ _RECT_HINTS = {
     "from the image centre)",
     "f in m": "f was taken in metres: x, y, x0, y0 and f all have to be in mm",
     "principal point": "the principal point is missing: the image vector is (x - x0, y - y0, -f)",
+    "plus f": "the sign of f is wrong: the image vector is (x - x0, y - y0, -f), the image plane lies at "
+    "z = -f below the perspective centre",
+    "pp sign": "the principal point has the wrong sign: the image vector is (x - x0, y - y0, -f), not "
+    "(x + x0, y + y0, -f)",
+    "corners in m": "the corner coordinates went in as metres (mm / 1000): x, y, x0, y0 and f all have to be "
+    "in mm (the corners are at +-100 mm)",
     "height zero": "that is the plane Z = 0: the lecture's plane is at the mean terrain height (dem.mean_height)",
     "swapped": "X and Y are swapped: X is the easting, Y the northing",
     "flying height": "that uses the flying height above Z = 0: the GSD needs the height above the plane, "
@@ -98,6 +104,9 @@ def _corner_variants(ph: Photo, sensor: Sensor, Zm: float) -> list[tuple[str, np
         ("f in m", _plane_hits(ph.M, ph.centre, (cam[0], cam[1], cam[2] / 1000.0), img, Zm)),
         ("principal point", _plane_hits(ph.M, ph.centre, (0.0, 0.0, cam[2]), img, Zm)),
         ("height zero", _plane_hits(ph.M, ph.centre, cam, img, 0.0)),
+        ("plus f", _plane_hits(ph.M, ph.centre, (cam[0], cam[1], -cam[2]), img, Zm)),
+        ("pp sign", _plane_hits(ph.M, ph.centre, (-cam[0], -cam[1], cam[2]), img, Zm)),
+        ("corners in m", _plane_hits(ph.M, ph.centre, cam, img / 1000.0, Zm)),
     ]
 
 
@@ -185,7 +194,8 @@ def check_exercise_rectify_corners(
     ``data/scene.json`` (default: :data:`RECTIFY_CORNERS_EXERCISE`, photo "2") with the scene's DEM.
     A wrong answer gets a hint when it matches a typical mistake: degrees taken as radians, M in place
     of M^T, the corner pixels' centres instead of the outer corners, pixels used as mm, f in metres,
-    the principal point left out, the plane Z = 0, X and Y swapped, the corners in another order; for
+    the principal point left out or with the wrong sign (x + x0), the wrong sign of f (+f in the image
+    vector), the corners in metres (mm / 1000), the plane Z = 0, X and Y swapped, the corners in another order; for
     the GSD the flying height above Z = 0, a factor of 1000 (units) or the footprint's width. The
     correct answer is never printed.
 
