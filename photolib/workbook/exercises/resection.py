@@ -36,6 +36,8 @@ __all__ = [
     "RESECTION_TOLERANCE",
     "ResectionExercise",
     "resection_exercise_data",
+    "resection_variants",
+    "RESECTION_HINTS",
     "ResectionReport",
     "check_exercise_resection",
 ]
@@ -143,8 +145,12 @@ def _measured_xy(sensor: Sensor, rc: np.ndarray) -> np.ndarray:
     return np.column_stack(sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
 
 
-def _resection_variants() -> list[tuple[str, Camera, np.ndarray, np.ndarray]]:
-    """The exercise's data as the typical mistakes turn them: list of (key, camera, xy mm (N, 2), ground (N, 3))."""
+def resection_variants() -> list[tuple[str, Camera, np.ndarray, np.ndarray]]:
+    """The exercise's data as the typical mistakes turn them: list of (key, camera, xy mm (N, 2), ground (N, 3)).
+
+    The first is "right" (the data as the exercise means them); every other key names its hint in
+    :data:`RESECTION_HINTS` ("without G03" that of "without").
+    """
     ids, ground, rc, measured, sensor, camera = _resection_exercise_tables()
     r, c = rc[:, 0], rc[:, 1]
     x, y = sensor.pixel_to_photo(r, c)
@@ -169,7 +175,9 @@ def _resection_variants() -> list[tuple[str, Camera, np.ndarray, np.ndarray]]:
     return out
 
 
-_RESECTION_HINTS = {
+#: The hints of the typical mistakes (keys of :func:`resection_variants` and a few more), with format fields
+#: {p} (pixel size), {x0}, {y0} (principal point), {n} (GCPs), {pid}, {names}, {at}, {ct}.
+RESECTION_HINTS = {
     "right": "your orientation is a least-squares solution of the data, but another one (for example with the "
     "camera below the terrain or turned by 180 deg): start from better initial values (Z0 above the "
     "terrain, kappa from a 2D similarity transformation)",
@@ -397,17 +405,17 @@ def _mistake_hint(angles: np.ndarray, centre: np.ndarray, tol: np.ndarray) -> st
     readings = [("deg", np.concatenate([np.radians(angles), centre])), ("rad", np.concatenate([angles, centre]))]
     fmt_args = dict(p=sensor.pixel_size, x0=camera.x0, y0=camera.y0, n=len(ids))
     for reading, p in readings:
-        for key, cam, xy, g in _resection_variants():
+        for key, cam, xy, g in resection_variants():
             step = _gauss_newton_step(cam, xy, g, p)
             if not (np.all(np.isfinite(step)) and np.all(np.abs(step) <= tol)):
                 continue
             if key.startswith("without"):
-                hint = _RESECTION_HINTS["without"].format(pid=key.split()[1], **fmt_args)
+                hint = RESECTION_HINTS["without"].format(pid=key.split()[1], **fmt_args)
             elif key == "right" and reading == "rad":
-                return _RESECTION_HINTS["radians"]
+                return RESECTION_HINTS["radians"]
             else:
-                hint = _RESECTION_HINTS[key].format(**fmt_args)
-            return hint + ("; and " + _RESECTION_HINTS["radians"] if reading == "rad" else "")
+                hint = RESECTION_HINTS[key].format(**fmt_args)
+            return hint + ("; and " + RESECTION_HINTS["radians"] if reading == "rad" else "")
     return None
 
 
@@ -415,11 +423,11 @@ def _angle_hint(angles: np.ndarray, ref: np.ndarray, tol: float) -> str | None:
     """The hint when the angles are the reference's with some signs flipped, or kappa + 180 deg (angles deg, ref rad)."""
     right = np.degrees(ref[:3])
     if np.abs(_wrap_deg(angles - right - [0.0, 0.0, 180.0])).max() <= tol:
-        return _RESECTION_HINTS["kappa180"]
+        return RESECTION_HINTS["kappa180"]
     for signs in ((-1, -1, -1), (-1, 1, 1), (1, -1, 1), (1, 1, -1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1)):
         if np.abs(_wrap_deg(angles - np.array(signs) * right)).max() <= tol:
             names = ", ".join(n for n, s in zip(_ANGLE_KEYS, signs) if s < 0)
-            return _RESECTION_HINTS["signs"].format(names=names)
+            return RESECTION_HINTS["signs"].format(names=names)
     return None
 
 
@@ -440,7 +448,7 @@ def _rounding_hint(angles: np.ndarray, centre: np.ndarray, ref: np.ndarray, tole
     steps = np.array([0.5 * 10.0 ** -_decimals(v) for v in given])
     diff = np.abs(np.concatenate([_wrap_deg(angles - right[:3]), centre - right[3:]]))
     if np.all(diff <= steps * 1.001 + 1e-12) and np.any(steps > 0.5e-7):
-        return _RESECTION_HINTS["rounded"].format(at=tolerances[0], ct=tolerances[1])
+        return RESECTION_HINTS["rounded"].format(at=tolerances[0], ct=tolerances[1])
     return None
 
 
@@ -455,7 +463,7 @@ def _resection_hint(
     angle_tolerance, centre_tolerance = min(angle_tolerance, 0.001), min(centre_tolerance, 0.01)
     d_truth = np.abs(_wrap_deg(angles - np.array(truth.angles_deg)))
     if d_truth.max() <= angle_tolerance and np.linalg.norm(centre - truth.centre) <= centre_tolerance:
-        return _RESECTION_HINTS["truth"]
+        return RESECTION_HINTS["truth"]
     hint = _angle_hint(angles, ref, tolerances[0]) or _rounding_hint(angles, centre, ref, tolerances)
     if hint is not None:
         return hint
