@@ -29,10 +29,16 @@ from .exercises import (
     check_dlt_vs_collinearity,
     check_exercise_5_1,
     check_exercise_5_2,
+    check_exercise_image_rectification,
     check_exercise_monoplot,
+    check_exercise_multiphoto,
     check_exercise_ortho_cell,
+    check_exercise_real_photos,
     check_exercise_rectify_corners,
     check_exercise_resection,
+    check_monoplot_steps,
+    check_resection_steps,
+    check_rotation_steps,
 )
 from .exercises.feedback import ExerciseReport, set_feedback_mode
 
@@ -40,6 +46,7 @@ __all__ = ["GRADED", "COLUMNS", "Graded", "collect_answers", "grade_notebook", "
 
 #: Per notebook: the exercises (name, the answer variable, the check).
 GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...]] = {
+    "01_rotation_and_collinearity.ipynb": (("rotation-steps", "answers_rotation", check_rotation_steps),),
     "02_intersection_dlt.ipynb": (
         ("5.1", "answers_dlt", check_exercise_5_1),
         ("5.1-steps", "answers_dlt_steps", check_dlt_steps),
@@ -49,10 +56,21 @@ GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...
         ("5.2-steps", "answers_col_steps", check_collinearity_steps),
         ("5.2b", "differences", check_dlt_vs_collinearity),
     ),
-    "05_monoplotting_dem.ipynb": (("monoplot", "answers_mono", check_exercise_monoplot),),
-    "06_analytical_rectification.ipynb": (("rectify-corners", "answers", check_exercise_rectify_corners),),
+    "04_multiphoto_precision.ipynb": (("multiphoto", "answers_precision", check_exercise_multiphoto),),
+    "05_monoplotting_dem.ipynb": (
+        ("monoplot", "answers_mono", check_exercise_monoplot),
+        ("monoplot-steps", "answers_mono_steps", check_monoplot_steps),
+    ),
+    "06_analytical_rectification.ipynb": (
+        ("rectify-corners", "answers", check_exercise_rectify_corners),
+        ("image-rectification", "answers_resampling", check_exercise_image_rectification),
+    ),
     "07_orthophoto.ipynb": (("ortho-cell", "answers", check_exercise_ortho_cell),),
-    "08_rectification_from_gcps.ipynb": (("resection", "answer", check_exercise_resection),),
+    "08_rectification_from_gcps.ipynb": (
+        ("resection", "answer", check_exercise_resection),
+        ("resection-steps", "answers_resection_steps", check_resection_steps),
+    ),
+    "09_real_photos.ipynb": (("real-photos", "answers", check_exercise_real_photos),),
 }
 
 #: The CSV columns.

@@ -12,12 +12,17 @@ M^T belongs) -- gives a hint. It never prints the correct answer.
 
 - :mod:`~photolib.workbook.exercises.feedback`: the report classes and what every check shares;
 - :mod:`~photolib.workbook.exercises.mistakes`: the typical mistakes, made on purpose to recognise them;
+- :mod:`~photolib.workbook.exercises.rotation_steps`: M from omega, phi, kappa, a point by collinearity (notebook 01);
 - :mod:`~photolib.workbook.exercises.dlt_collinearity`: exercise 5.1 / 5.2 (notebooks 02, 03);
 - :mod:`~photolib.workbook.exercises.intersection_steps`: the steps of Examples 1 and 2 for point 1 (notebooks 02, 03);
+- :mod:`~photolib.workbook.exercises.multiphoto`: the precision of a point in four photos, a blunder to find (notebook 04);
 - :mod:`~photolib.workbook.exercises.monoplot`: monoplotting with the DEM (notebook 05);
+- :mod:`~photolib.workbook.exercises.monoplot_steps`: the steps of the DEM loop for one point (notebook 05);
 - :mod:`~photolib.workbook.exercises.rectification`: the corners on the mean-height plane (notebook 06);
+- :mod:`~photolib.workbook.exercises.resampling`: one pixel of the vertical photo, resampled by hand (notebook 06);
 - :mod:`~photolib.workbook.exercises.orthophoto`: one orthophoto cell into the photo (notebook 07);
 - :mod:`~photolib.workbook.exercises.resection`: space resection from GCPs (notebook 08);
+- :mod:`~photolib.workbook.exercises.resection_steps`: the steps of that resection, written with numpy (notebook 08);
 - :mod:`~photolib.workbook.exercises.real_photos`: a feature of two real photos intersected (notebook 09).
 
 The student copies of the notebooks are made by :mod:`photolib.workbook.student_copies`
@@ -40,9 +45,12 @@ from .intersection_steps import (
     check_dlt_steps,
 )
 from .monoplot import MONOPLOT_DEM, check_exercise_monoplot
+from .monoplot_steps import MONOPLOT_STEPS_POINT, MONOPLOT_STEPS_TOLERANCE, check_monoplot_steps
+from .multiphoto import MULTIPHOTO_TOLERANCE, MultiphotoExercise, check_exercise_multiphoto, multiphoto_exercise_data
 from .orthophoto import ORTHO_CELL_EXERCISE, check_exercise_ortho_cell
 from .real_photos import REAL_PHOTOS_EXERCISE, check_exercise_real_photos
 from .rectification import RECTIFY_CORNERS_EXERCISE, check_exercise_rectify_corners
+from .resampling import IMAGE_RECTIFICATION_EXERCISE, IMAGE_RECTIFICATION_TOLERANCE, check_exercise_image_rectification
 from .resection import (
     RESECTION_EXERCISE_PHOTO,
     RESECTION_EXERCISE_SIGMA_PX,
@@ -52,6 +60,8 @@ from .resection import (
     check_exercise_resection,
     resection_exercise_data,
 )
+from .resection_steps import RESECTION_STEPS_TOLERANCE, check_resection_steps
+from .rotation_steps import ROTATION_EXERCISE, ROTATION_STEPS_TOLERANCE, check_rotation_steps
 
 __all__ = [
     # reports
@@ -59,6 +69,10 @@ __all__ = [
     "ExerciseReport",
     "ItemizedReport",
     "ResectionReport",
+    # M from omega, phi, kappa and the collinearity equations (notebook 01)
+    "ROTATION_EXERCISE",
+    "ROTATION_STEPS_TOLERANCE",
+    "check_rotation_steps",
     # exercise 5.1 / 5.2 (notebooks 02, 03)
     "EXERCISE_POINTS",
     "check_points",
@@ -70,14 +84,25 @@ __all__ = [
     "check_dlt_steps",
     "COLLINEARITY_STEPS_TOLERANCE",
     "check_collinearity_steps",
+    # multi-photo precision and a blunder (notebook 04)
+    "MULTIPHOTO_TOLERANCE",
+    "MultiphotoExercise",
+    "multiphoto_exercise_data",
+    "check_exercise_multiphoto",
     # feedback modes ("self-study" says how far off; "graded" only right / wrong / which step)
     "feedback_mode",
     "set_feedback_mode",
     # monoplotting (notebook 05)
     "MONOPLOT_DEM",
     "check_exercise_monoplot",
+    "MONOPLOT_STEPS_POINT",
+    "MONOPLOT_STEPS_TOLERANCE",
+    "check_monoplot_steps",
     # rectification and orthophoto (notebooks 06, 07)
     "RECTIFY_CORNERS_EXERCISE",
+    "IMAGE_RECTIFICATION_EXERCISE",
+    "IMAGE_RECTIFICATION_TOLERANCE",
+    "check_exercise_image_rectification",
     "check_exercise_rectify_corners",
     "ORTHO_CELL_EXERCISE",
     "check_exercise_ortho_cell",
@@ -88,6 +113,8 @@ __all__ = [
     "ResectionExercise",
     "resection_exercise_data",
     "check_exercise_resection",
+    "RESECTION_STEPS_TOLERANCE",
+    "check_resection_steps",
     # real photos (notebook 09)
     "REAL_PHOTOS_EXERCISE",
     "check_exercise_real_photos",
