@@ -8,7 +8,9 @@ The lessons are the solution notebooks of ``notebooks/*.ipynb``, rendered with t
 outputs (nothing is executed).  Sphinx reads only files below ``docs/``, so each lesson is a
 one-line link file ``docs/lessons/NAME.nblink`` holding the notebook's path from the repository
 root; :mod:`photolib_book` (in ``docs/_ext``) reads the notebook itself, so nothing is copied.
-The student copies in ``notebooks/exercises/`` have no link file and are not in the book.
+The student copies in ``notebooks/exercises/`` have no link file of their own: built with
+``-t student`` (``sphinx -W -b html -t student docs docs/_build/student``), the book shows each
+lesson's student copy instead, the edition to give students (no solutions, no exercise outputs).
 """
 
 import sys
@@ -40,7 +42,10 @@ templates_path = []
 
 # ----------------------------------------------------------------------------- notebooks (myst-nb)
 nb_execution_mode = "off"  # render the outputs stored in the notebooks
-nb_custom_formats = {".nblink": ("photolib_book.read_notebook_link", {"root": str(ROOT)}, False)}
+STUDENT_EDITION = tags.has("student")  # noqa: F821 (Sphinx puts `tags` into this file's namespace)
+nb_custom_formats = {
+    ".nblink": ("photolib_book.read_notebook_link", {"root": str(ROOT), "student": STUDENT_EDITION}, False)
+}
 nb_merge_streams = True  # one block per cell for consecutive print() output
 myst_enable_extensions = ["dollarmath", "amsmath"]
 # no scripts from a CDN: a page with a widget shows its stored static outputs, nothing is loaded from the network
@@ -56,7 +61,7 @@ numpydoc_xref_param_type = False
 
 # ----------------------------------------------------------------------------- HTML
 html_theme = "sphinx_book_theme"
-html_title = "photolib — space intersection workbook"
+html_title = "photolib — space intersection workbook" + (" (student edition)" if STUDENT_EDITION else "")
 html_static_path = ["_static"]
 html_css_files = ["rtl.css"]
 html_last_updated_fmt = None

@@ -92,3 +92,23 @@ def test_persian_is_right_to_left(book):
     assert 'href="../_static/rtl.css' in page
     css = (book / "_static" / "rtl.css").read_text(encoding="utf-8")
     assert "direction: rtl" in css and "text-align: right" in css
+
+
+def test_student_edition_reads_the_student_copies():
+    """``-t student`` builds the book from the student copies: no solution, no exercise output."""
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        import photolib_book
+    finally:
+        sys.path.pop(0)
+    copies = {p.name for p in (ROOT / "notebooks" / "exercises").glob("*.ipynb")}
+    assert copies, "lessons with exercises have student copies"
+    for nb in NOTEBOOKS:
+        link = f"notebooks/{nb.name}"
+        student = photolib_book.read_notebook_link(link, str(ROOT), student=True)
+        text = "\n".join(c.source for c in student.cells)
+        if nb.name in copies:
+            assert "BEGIN SOLUTION" not in text and "raise NotImplementedError()" in text, nb.name
+        else:  # a lesson without exercises is the same in both editions
+            solution = photolib_book.read_notebook_link(link, str(ROOT))
+            assert text == "\n".join(c.source for c in solution.cells), nb.name

@@ -47,13 +47,26 @@ logger = logging.getLogger(__name__)
 _NOTEBOOK_LINK = re.compile(r"\]\((?![a-z]+:)([^()\s/#]+)\.ipynb(#[^()\s]*)?\)")
 
 
-def read_notebook_link(text: str, root: str) -> nbformat.NotebookNode:
+def lesson_path(text: str, root: str, student: bool = False) -> Path:
+    """The notebook a link file names (its path relative to ``root``); in the student edition its student copy.
+
+    The student copy is ``notebooks/exercises/NAME.ipynb`` where one exists (a lesson with exercises);
+    a lesson without exercises is the same in both editions.
+    """
+    path = Path(root) / text.strip()
+    copy = path.parent / "exercises" / path.name
+    return copy if student and copy.exists() else path
+
+
+def read_notebook_link(text: str, root: str, student: bool = False) -> nbformat.NotebookNode:
     """The notebook named by a link file: its path relative to the repository ``root``.
 
+    With ``student`` (the book built with ``-t student``) the lesson's student copy is read
+    instead: solutions replaced, exercise outputs cleared (:func:`lesson_path`).
     Links between the notebooks (``[next](02_intersection_dlt.ipynb)``, right in Jupyter)
     are pointed at the lessons' link files, so that they become links between the pages.
     """
-    notebook = nbformat.read(Path(root) / text.strip(), as_version=4)
+    notebook = nbformat.read(lesson_path(text, root, student), as_version=4)
     for cell in notebook.cells:
         if cell.cell_type == "markdown":
             cell.source = _NOTEBOOK_LINK.sub(r"](\1" + LINK_SUFFIX + r"\2)", cell.source)
@@ -64,7 +77,8 @@ def _link_target(app: Sphinx, docname: str) -> Path | None:
     path = Path(app.env.doc2path(docname))
     if path.suffix != LINK_SUFFIX:
         return None
-    return Path(app.config.nb_custom_formats[LINK_SUFFIX][1]["root"]) / path.read_text(encoding="utf-8").strip()
+    options = app.config.nb_custom_formats[LINK_SUFFIX][1]
+    return lesson_path(path.read_text(encoding="utf-8"), options["root"], options.get("student", False))
 
 
 def _note_notebook(app: Sphinx, docname: str, source: list[str]) -> None:
