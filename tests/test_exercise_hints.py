@@ -144,3 +144,30 @@ def test_student_copies_hold_no_answer_text():
             assert s not in text, (path.name, s)
         for v in values:
             assert not re.search(rf"(?<![0-9]){re.escape(v)}(?![0-9])", text), (path.name, v)
+
+
+def test_counts_are_never_given_away():
+    """A wrong number of iterations / passes / a wrong redundancy says "wrong", not by how much (that is the answer)."""
+    from photolib.workbook.exercises import (
+        check_collinearity_steps,
+        check_exercise_multiphoto,
+        check_monoplot_steps,
+        check_resection_steps,
+    )
+
+    cases = [
+        (check_collinearity_steps, "iterations"),
+        (check_resection_steps, "iterations"),
+        (check_monoplot_steps, "passes"),
+        (check_exercise_multiphoto, "redundancy"),
+    ]
+    for check, key in cases:
+        right = [k for k in range(1, 31) if check({key: k})[key].status == "correct"]
+        assert len(right) == 1, (key, right)
+        for guess in (2, 3, 9, 13):
+            entry = check({key: guess})[key]
+            if guess == right[0]:
+                continue
+            assert entry.status == "wrong" and "off by" not in entry.message, (key, guess, entry.message)
+            assert not re.search(rf"(?<![0-9.]){right[0]}(?![0-9.])", entry.message), entry.message
+            assert np.isnan(entry.distance)

@@ -31,6 +31,7 @@ __all__ = [
     "missing",
     "item_feedback",
     "wrong_feedback",
+    "count_feedback",
     "as_vector",
     "as_number",
     "grade_number",
@@ -238,6 +239,20 @@ def wrong_feedback(key: str, distance: float, unit: str, hint: str | None, fallb
     msg = f"off by {distance:.4g} {unit}"
     msg += f" -- hint: {hint}" if hint else f" -- {fallback}"
     return item_feedback(key, "wrong", distance, msg)
+
+
+def count_feedback(key: str, hint: str | None, fallback: str) -> PointFeedback:
+    """The entry of a wrong whole-number answer (iterations, passes, a redundancy): "wrong" and the hint.
+
+    Unlike :func:`wrong_feedback` it never says by how much (nor in which direction) the count is off,
+    in either mode: with a whole number, "off by 3" would be the answer itself.
+
+    Examples
+    --------
+    >>> count_feedback("passes", None, "count the passes of your loop").message
+    'wrong -- count the passes of your loop'
+    """
+    return item_feedback(key, "wrong", np.nan, f"wrong -- hint: {hint}" if hint else f"wrong -- {fallback}")
 
 
 def as_vector(value: object, n: int) -> np.ndarray | None:

@@ -40,6 +40,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     as_vector,
+    count_feedback,
     item_feedback,
     missing,
     same_status,
@@ -336,7 +337,7 @@ def _iterations_item(value: object, n: int) -> PointFeedback:
         return item_feedback("iterations", "correct", 0.0, "correct")
     hints = {1: "one_iteration_count", 2: "slide_iterations", n - 1: "last_counts", n + 1: "one_more"}
     hint = STEP_HINTS[hints[k]] if k in hints else None
-    return wrong_feedback("iterations", abs(k - n), "iterations", hint, "count the iterations of your loop")
+    return count_feedback("iterations", hint, "count the iterations of your loop")
 
 
 def _final_item(value: object, tol: float) -> PointFeedback:

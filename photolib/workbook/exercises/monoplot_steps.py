@@ -29,6 +29,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     as_vector,
+    count_feedback,
     grade_number,
     item_feedback,
     missing,
@@ -306,7 +307,7 @@ def _grade_passes(s: _Steps) -> PointFeedback:
         hint = _HINTS[{1: "one pass", n - 1: "too few", n + 1: "too many"}[k]]
     elif s.history_wrong and k == len(s.own_rows):
         hint = _follows("history (one row per pass)")
-    return wrong_feedback("passes", abs(k - n), "passes", hint, "count the passes of your loop, the last one included")
+    return count_feedback("passes", hint, "count the passes of your loop, the last one included")
 
 
 def _grade_final(s: _Steps) -> PointFeedback:

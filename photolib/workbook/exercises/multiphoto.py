@@ -408,7 +408,7 @@ def _redundancy_item(value: object, ref: int, variants: Sequence[tuple[str, int]
     if int(v) == ref:
         return item_feedback("redundancy", "correct", 0.0, "correct")
     hint = next((MULTIPHOTO_HINTS[h] for h, r in variants if r == int(v)), None)
-    return _wrong("redundancy", abs(int(v) - ref), "", hint, "count the observations and the unknowns")
+    return feedback.count_feedback("redundancy", hint, "count the observations and the unknowns")
 
 
 def _observation(value: object, names: Sequence[str]) -> tuple[str, str] | None:

@@ -29,6 +29,7 @@ from .feedback import (
     ItemizedReport,
     PointFeedback,
     answer_dict,
+    count_feedback,
     grade_number,
     item_feedback,
     missing,
@@ -334,9 +335,7 @@ def _iterations_item(value: object, n: int) -> PointFeedback:
         return item_feedback("iterations", "invalid", np.nan, whole)
     named = {1: "one_iteration", n - 1: "last_counts", n + 1: "one_more"}
     hint = "diverged" if k >= 3 * n else named.get(int(k))
-    return wrong_feedback(
-        "iterations", abs(k - n), "iterations", hint and RESECTION_STEP_HINTS[hint], "count the iterations of your loop"
-    )
+    return count_feedback("iterations", hint and RESECTION_STEP_HINTS[hint], "count the iterations of your loop")
 
 
 def _tolerance_texts(tol: Mapping) -> dict[str, str]:
@@ -373,7 +372,7 @@ def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] 
     --------
     >>> check_resection_steps({}).attempted
     False
-    >>> check_resection_steps({"iterations": 1})["iterations"].message.startswith("off by")
+    >>> check_resection_steps({"iterations": 1})["iterations"].message.startswith("wrong")
     True
     """
     tol = dict(RESECTION_STEPS_TOLERANCE, **(tolerance or {}))
