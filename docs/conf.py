@@ -10,7 +10,8 @@ one-line link file ``docs/lessons/NAME.nblink`` holding the notebook's path from
 root; :mod:`photolib_book` (in ``docs/_ext``) reads the notebook itself, so nothing is copied.
 The student copies in ``notebooks/exercises/`` have no link file of their own: built with
 ``-t student`` (``sphinx -W -b html -t student docs docs/_build/student``), the book shows each
-lesson's student copy instead, the edition to give students (no solutions, no exercise outputs).
+lesson's student copy instead, the edition to give students (no solutions; outputs only up to
+the first exercise).
 """
 
 import sys

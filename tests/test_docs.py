@@ -95,7 +95,7 @@ def test_persian_is_right_to_left(book):
 
 
 def test_student_edition_reads_the_student_copies():
-    """``-t student`` builds the book from the student copies: no solution, no exercise output."""
+    """``-t student`` builds the book from the student copies: no solution, no output from the first exercise on."""
     sys.path.insert(0, str(ROOT / "docs" / "_ext"))
     try:
         import photolib_book
@@ -109,6 +109,10 @@ def test_student_edition_reads_the_student_copies():
         text = "\n".join(c.source for c in student.cells)
         if nb.name in copies:
             assert "BEGIN SOLUTION" not in text and "raise NotImplementedError()" in text, nb.name
+            first = next(i for i, c in enumerate(student.cells) if "nbgrader" in c.metadata)
+            code = [c for c in student.cells[:first] if c.cell_type == "code"]
+            assert any(c.outputs for c in code), f"{nb.name}: the lesson keeps its outputs"
+            assert not any(c.get("outputs") for c in student.cells[first:]), f"{nb.name}: no output from an exercise on"
         else:  # a lesson without exercises is the same in both editions
             solution = photolib_book.read_notebook_link(link, str(ROOT))
             assert text == "\n".join(c.source for c in solution.cells), nb.name

@@ -58,15 +58,34 @@ def lesson_path(text: str, root: str, student: bool = False) -> Path:
     return copy if student and copy.exists() else path
 
 
+def _restore_lesson_outputs(copy: nbformat.NotebookNode, solution: nbformat.NotebookNode) -> None:
+    """Give a student copy the solution's outputs of the lesson cells before its first exercise.
+
+    A student copy has no outputs at all (as nbgrader releases it), which leaves a book page without
+    its figures. The cells before the first exercise are the lesson itself, the same source in both
+    notebooks: their outputs are what a student gets by running them. From the first exercise cell
+    on, nothing is restored (a later cell may show a solution's values).
+    """
+    for mine, theirs in zip(copy.cells, solution.cells):
+        if theirs.get("metadata", {}).get("nbgrader", {}).get("solution", False):
+            break
+        if mine.cell_type == "code" and mine.source == theirs.source:
+            mine.outputs = theirs.outputs
+            mine.execution_count = theirs.execution_count
+
+
 def read_notebook_link(text: str, root: str, student: bool = False) -> nbformat.NotebookNode:
     """The notebook named by a link file: its path relative to the repository ``root``.
 
     With ``student`` (the book built with ``-t student``) the lesson's student copy is read
-    instead: solutions replaced, exercise outputs cleared (:func:`lesson_path`).
+    instead (:func:`lesson_path`): solutions replaced, and outputs only up to the first exercise.
     Links between the notebooks (``[next](02_intersection_dlt.ipynb)``, right in Jupyter)
     are pointed at the lessons' link files, so that they become links between the pages.
     """
-    notebook = nbformat.read(lesson_path(text, root, student), as_version=4)
+    path = lesson_path(text, root, student)
+    notebook = nbformat.read(path, as_version=4)
+    if path.parent.name == "exercises":
+        _restore_lesson_outputs(notebook, nbformat.read(Path(root) / text.strip(), as_version=4))
     for cell in notebook.cells:
         if cell.cell_type == "markdown":
             cell.source = _NOTEBOOK_LINK.sub(r"](\1" + LINK_SUFFIX + r"\2)", cell.source)
