@@ -127,3 +127,40 @@ def test_every_solution_notebook_scores_full_marks(name):
     variables = {var for _, var, _ in GRADED[name]}
     sources = "\n".join("".join(c["source"]) for c in nb["cells"])
     assert all(f"{v} = " in sources for v in variables), "the answer variables the grader reads are defined"
+
+
+def _solution_cells(nb):
+    return {
+        c["metadata"]["nbgrader"]["grade_id"]: c
+        for c in nb["cells"]
+        if c["cell_type"] == "code" and c.get("metadata", {}).get("nbgrader", {}).get("solution")
+    }
+
+
+def test_the_solutions_use_only_what_their_tasks_allow():
+    from photolib.workbook.grading import NOT_ALLOWED, not_allowed_rows
+
+    seen = set()
+    for name in GRADED:
+        assert not_allowed_rows("right", SOLUTIONS / name) == [], name
+        seen |= set(_solution_cells(json.loads((SOLUTIONS / name).read_text(encoding="utf-8"))))
+    assert set(NOT_ALLOWED) <= seen, "every listed solution cell exists"
+
+
+def test_a_solver_the_task_does_not_allow_is_named(tmp_path):
+    from photolib.workbook.grading import not_allowed_rows
+
+    nb = json.loads((STUDENT / "02_intersection_dlt.ipynb").read_text(encoding="utf-8"))
+    cells = _solution_cells(nb)
+    cells["ex5_1_solution"]["source"] = (
+        "from photolib import dlt_intersection as solve\nanswers_dlt = {p: solve(params, xy) for p in '2345678'}"
+    )
+    cells["ex5_1a_solution"]["source"] = "M = rotation(photo.angles_deg)  # a variable of one's own is fine"
+    path = tmp_path / "02_intersection_dlt.ipynb"
+    path.write_text(json.dumps(nb), encoding="utf-8")
+    rows = not_allowed_rows("eve", path)
+    assert [(r["exercise"], r["score"], r["max_score"]) for r in rows] == [("5.1", 0, 0)]
+    assert rows[0]["feedback"] == "uses dlt_intersection, which this exercise does not allow"
+    cells["ex5_1a_solution"]["source"] = "import photolib\nL = photolib.dlt_from_orientation(photo)"
+    path.write_text(json.dumps(nb), encoding="utf-8")
+    assert [r["exercise"] for r in not_allowed_rows("eve", path)] == ["5.1", "5.1-steps"]

@@ -10,7 +10,10 @@ step, never how far off). The notebook's own check cells play no part: a student
 deletes them, or defines a fake check function, gains nothing. A notebook that fails to run (an
 error outside the exercise cells, a time-out) scores what it reached.
 
-One CSV row per checked item: ``student,notebook,exercise,item,score,max_score,feedback``.
+One CSV row per checked item: ``student,notebook,exercise,item,score,max_score,feedback``. In addition,
+an exercise whose solution cell calls a function its task does not allow (:data:`NOT_ALLOWED`, e.g.
+``dlt_intersection`` in exercise 5.1) gets a row "functions used" worth 0 of 0 that names it: the
+scores stay as the checks give them, and the instructor decides.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -42,7 +46,18 @@ from .exercises import (
 )
 from .exercises.feedback import ExerciseReport, set_feedback_mode
 
-__all__ = ["GRADED", "COLUMNS", "Graded", "collect_answers", "grade_notebook", "grade_folder", "main"]
+__all__ = [
+    "GRADED",
+    "NOT_ALLOWED",
+    "COLUMNS",
+    "Graded",
+    "names_used",
+    "not_allowed_rows",
+    "collect_answers",
+    "grade_notebook",
+    "grade_folder",
+    "main",
+]
 
 #: Per notebook: the exercises (name, the answer variable, the check).
 GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...]] = {
@@ -72,6 +87,132 @@ GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...
     ),
     "09_real_photos.ipynb": (("real-photos", "answers", check_exercise_real_photos),),
 }
+
+#: Per solution cell (nbgrader grade_id): the exercise and the names its task does not allow. A name
+#: with a leading dot is an attribute only (``photo1.M``: a student's own variable ``M`` is fine).
+NOT_ALLOWED: dict[str, tuple[str, tuple[str, ...]]] = {
+    "ex1_rotation_solution": (
+        "rotation-steps",
+        ("rotation_matrix", "R1", "R2", "R3", ".M", ".R", "derive", "collinearity", "ground_jacobian"),
+    ),
+    "ex5_1_solution": ("5.1", ("dlt_intersection", "collinearity_intersection")),
+    "ex5_1a_solution": (
+        "5.1-steps",
+        ("dlt_from_orientation", "dlt_design_matrix", "dlt_intersection", "collinearity_intersection"),
+    ),
+    "ex5_2_solution": ("5.2", ("collinearity_intersection", "dlt_intersection")),
+    "ex5_2a_solution": (
+        "5.2-steps",
+        (
+            "parallax_initial_values",
+            "inverse_collinearity",
+            "collinearity",
+            "collinearity_intersection",
+            "ground_jacobian",
+            "dlt_intersection",
+        ),
+    ),
+    "ex_multiphoto_solution": (
+        "multiphoto",
+        (
+            "collinearity_intersection",
+            "error_ellipsoid",
+            "prior_covariance",
+            "minimal_detectable_blunder",
+            "data_snooping",
+            "ransac_resection",
+        ),
+    ),
+    "monoplot_steps_solution": (
+        "monoplot-steps",
+        ("monoplot_lecture", "monoplot", "monoplot_robust", "inverse_collinearity"),
+    ),
+    "monoplot_solution": ("monoplot", ("monoplot_lecture", "monoplot", "monoplot_robust", "inverse_collinearity")),
+    "image_rectification_solution": (
+        "image-rectification",
+        (
+            "rectification_homography",
+            "rectify_image_space",
+            ".photo_to_pixel",
+            ".pixel_to_photo",
+            "resample",
+            "keys_weights",
+        ),
+    ),
+    "ortho_cell_solution": ("ortho-cell", ("orthophoto",)),
+    "resection_solution": (
+        "resection-steps",
+        (
+            "space_resection",
+            "similarity_initial_values",
+            "dlt_initial_values",
+            "dlt_resection",
+            "data_snooping",
+            "ransac_resection",
+            ".pixel_to_photo",
+        ),
+    ),
+    "real_photos_solution": ("real-photos", (".pixel_to_photo",)),
+}
+
+
+def names_used(source: str) -> set[str]:
+    """The names a cell's code uses: plain names (``f``, imported ``from x import f``) and attributes (``.f``).
+
+    Examples
+    --------
+    >>> sorted(names_used("from photolib import dlt_intersection as d\\nx = photo1.M @ v"))
+    ['.M', 'dlt_intersection', 'photo1', 'v', 'x']
+    """
+    import ast
+
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:  # not Python (a %magic, a typo): look for the words themselves
+        words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", source))
+        return words | {"." + w for w in re.findall(r"\.([A-Za-z_][A-Za-z0-9_]*)", source)}
+    used = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            used.add(node.id)
+        elif isinstance(node, ast.Attribute):
+            used.add("." + node.attr)
+        elif isinstance(node, ast.alias):
+            used.add(node.name.split(".")[-1])
+    return used
+
+
+def not_allowed_rows(student: str, path: Path) -> list[dict]:
+    """A row (score 0 of 0) for each exercise whose solution cell uses a name its task does not allow.
+
+    The check of the answers is not changed by it: the row tells the instructor, who decides.
+    """
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    rows = []
+    for cell in nb.cells:
+        grade_id = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        if cell.cell_type != "code" or grade_id not in NOT_ALLOWED:
+            continue
+        exercise, names = NOT_ALLOWED[grade_id]
+        used = names_used(cell.source)
+        found = [n for n in names if n in used or ("." + n) in used and not n.startswith(".")]
+        if found:
+            shown = ", ".join(n.lstrip(".") for n in found)
+            rows.append(
+                dict(
+                    student=student,
+                    notebook=path.name,
+                    exercise=exercise,
+                    item="functions used",
+                    score=0,
+                    max_score=0,
+                    feedback=f"uses {shown}, which this exercise does not allow",
+                )
+            )
+    return rows
+
 
 #: The CSV columns.
 COLUMNS = ("student", "notebook", "exercise", "item", "score", "max_score", "feedback")
@@ -176,6 +317,7 @@ def grade_notebook(student: str, path: Path, timeout: float = 300) -> Graded:
                 )
     finally:
         set_feedback_mode(None)
+    rows += not_allowed_rows(student, path)
     return Graded(rows, ran, problem)
 
 
