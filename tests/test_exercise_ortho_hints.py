@@ -120,3 +120,29 @@ def test_the_answer_is_never_printed(dem_grid):
         text = repr(check_exercise_ortho_cell(_answers(dem_grid, mistake)))
         for k in ("x", "y", "row", "col"):
             assert f"{right[k]:.3f}" not in text and f"{right[k]:.2f}" not in text
+
+
+def _keys(t, a=-0.5):
+    """Keys' cubic convolution kernel (a = -1/2) at the distances t, written from its definition."""
+    t = np.abs(t)
+    return np.where(
+        t <= 1,
+        (a + 2) * t**3 - (a + 3) * t**2 + 1,
+        np.where(t < 2, a * t**3 - 5 * a * t**2 + 8 * a * t - 4 * a, 0.0),
+    )
+
+
+def test_the_bicubic_dem_height_gets_its_hint(dem_grid):
+    """Z read with Keys' bicubic kernel instead of the bilinear surface the orthophoto uses."""
+    H, x0, y0, cell = dem_grid
+    answers = _answers(dem_grid)
+    c = (answers["X"] - x0) / cell
+    r = (y0 - answers["Y"]) / cell
+    c0, r0 = int(np.floor(c)), int(np.floor(r))
+    cols, rows = np.arange(c0 - 1, c0 + 3), np.arange(r0 - 1, r0 + 3)
+    Z = float(_keys(r - rows) @ H[np.ix_(rows, cols)] @ _keys(c - cols))
+    # at the exercise's cell the two surfaces differ by 2 mm, inside the default 1 cm: the hint needs 0.5 mm here
+    assert 0.001 < abs(Z - answers["Z"]) < 0.01
+    assert check_exercise_ortho_cell({"X": answers["X"], "Y": answers["Y"], "Z": Z})["Z"].status == "correct"
+    report = check_exercise_ortho_cell({"X": answers["X"], "Y": answers["Y"], "Z": Z}, tolerance_ground=0.0005)
+    assert report["Z"].status == "wrong" and "bicubic height" in report["Z"].message, report
