@@ -31,9 +31,8 @@ from photolib import (
 )
 from photolib.cli.gcps import read_gcp_csv
 from photolib.rasterfile import read_world_file, write_image
-from photolib.tiepoints import intersect_tracks
 from photolib.workbook.datasets import data_path
-from photolib.workbook.ngi import load_ties
+from photolib.workbook.ngi import GCPS_FILE, gcp_csv, stand_in_gcps
 from photolib.workbook.scene import load_scene
 
 SCENE_FILE = data_path("scene.json")
@@ -255,18 +254,9 @@ def test_real_process(scene, tmp_path):
 
 def test_ngi_photo_with_tie_points_as_gcps(tmp_path):
     """Real photo 0182: twelve tie points spread over it (ground from NGI's orientation) fix the DLT to 0.1 px."""
+    gcps = data_path(GCPS_FILE)
+    assert gcps.read_text(encoding="utf-8") == gcp_csv(*stand_in_gcps("0182")), "run scripts/make_ngi_gcps.py"
     project = load_project(data_path("ngi.json"))
-    ties = load_ties(project=project).ties
-    ground = intersect_tracks(project, ties).ground
-    on = [k for k, t in enumerate(ties.tracks) if "0182" in t.photos and np.isfinite(ground[k]).all()]
-    xy = np.array([ties.tracks[k].mm["0182"] for k in on])
-    half = np.array(project.sensor("0182").frame_mm) / 2
-    pick = []
-    for target in np.array([[x, y] for y in np.linspace(-0.8, 0.8, 4) for x in (-0.8, 0.0, 0.8)]) * half:
-        d = np.hypot(*(xy - target).T)
-        d[pick] = np.inf
-        pick.append(int(np.argmin(d)))
-    gcps = _write_gcps(tmp_path / "gcps.csv", xy[pick], ground[on][pick], [ties.tracks[on[k]].id for k in pick])
     image = data_path("ngi/3324c_2015_1004_05_0182_RGB.tif")
     argv = ["rectify", data_path("ngi.json"), "--photo", "0182", "--image", image, "--gcps", gcps, "--model", "dlt"]
     code, text, err = run([*argv, "--height", 411, "--gsd", 24, "--out", tmp_path / "d.tif"])
@@ -282,8 +272,11 @@ def test_ngi_photo_with_tie_points_as_gcps(tmp_path):
 
 def test_the_readme_rectify_example_runs(tmp_path):
     readme = (data_path("ngi.json").parent.parent / "README.md").read_text(encoding="utf-8")
-    (line,) = [s.strip() for s in readme.splitlines() if s.strip().startswith("python -m photolib rectify data/")]
-    argv = line.split()[3:]
-    argv[argv.index("--out") + 1] = str(tmp_path / "r.tif")
-    code, text, err = run([a if not a.startswith("data/") else data_path(a[5:]) for a in argv])
-    assert code == 0 and err == "" and text.startswith(f"wrote {tmp_path / 'r.tif'} and r.tfw: ")
+    lines = [s.strip() for s in readme.splitlines() if s.strip().startswith("python -m photolib rectify data/")]
+    assert len(lines) == 3, lines  # the orientation, and the DLT and the homography fitted to the GCPs
+    for line in lines:
+        argv = line.split()[3:]
+        argv[argv.index("--out") + 1] = str(tmp_path / "r.tif")
+        code, text, err = run([a if not a.startswith("data/") else data_path(a[5:]) for a in argv])
+        assert code == 0 and err == "", (line, err)
+        assert text.splitlines()[-1].startswith(f"wrote {tmp_path / 'r.tif'} and r.tfw: "), (line, text)

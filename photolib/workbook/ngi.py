@@ -21,10 +21,25 @@ from photolib.tiepoints import TiePoints, Track, find_tie_points
 
 from .datasets import DATA_DIR, data_path
 
-__all__ = ["TIES_FILE", "HEIGHT", "CachedTies", "ngi_project", "ngi_images", "match_ngi", "ties_document", "load_ties"]
+__all__ = [
+    "TIES_FILE",
+    "GCPS_FILE",
+    "HEIGHT",
+    "CachedTies",
+    "ngi_project",
+    "ngi_images",
+    "match_ngi",
+    "ties_document",
+    "load_ties",
+    "stand_in_gcps",
+    "gcp_csv",
+]
 
 #: The cached tie points, in ``data/``.
 TIES_FILE = "ngi_ties.json"
+
+#: The stand-in GCPs of photo 0182 (tie points with ground coordinates from NGI's orientation), for ``rectify --gcps``.
+GCPS_FILE = "ngi_gcps_0182.csv"
 #: Reference height of the terrain for choosing the pairs and the candidate keypoints, m (DEM mean 411 m).
 HEIGHT = 400.0
 
@@ -117,3 +132,44 @@ def load_ties(path: str | Path | None = None, project: Project | None = None) ->
         pairs[key] = {k: p[k] for k in ("keypoints", "matches", "inliers")}
         rejected[key] = np.array(p["rejected"], dtype=float).reshape(-1, 4)
     return CachedTies(ties, settings, pairs, rejected)
+
+
+def stand_in_gcps(photo: str = "0182", grid: tuple[int, int] = (3, 4)) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Stand-in GCPs of one NGI photo: tie points spread over it, their ground points from NGI's orientation.
+
+    The block has no surveyed control points. Instead, the tie points of :data:`TIES_FILE` are
+    intersected with NGI's aero-triangulation (:func:`~photolib.tiepoints.intersect_tracks`), and of
+    those seen in ``photo`` the one nearest each node of a ``grid`` (columns x rows) over 80 % of the
+    frame is taken. They stand for GCPs in exercise 5.3's methods on a real photo (``python -m photolib
+    rectify --model dlt --gcps``); they are only as good as the orientation they came from.
+
+    Returns
+    -------
+    ids : list of str
+        The tracks' ids.
+    xy : ndarray, shape (n, 2)
+        Their image coordinates in ``photo``, mm.
+    ground : ndarray, shape (n, 3)
+        Their ground coordinates, m (the project's CRS).
+    """
+    from photolib.tiepoints import intersect_tracks
+
+    project = ngi_project()
+    ties = load_ties(project=project).ties
+    ground = intersect_tracks(project, ties).ground
+    on = [k for k, t in enumerate(ties.tracks) if photo in t.photos and np.isfinite(ground[k]).all()]
+    xy = np.array([ties.tracks[k].mm[photo] for k in on])
+    half = np.array(project.sensor(photo).frame_mm) / 2
+    nodes = [[x, y] for y in np.linspace(-0.8, 0.8, grid[1]) for x in np.linspace(-0.8, 0.8, grid[0])]
+    pick: list[int] = []
+    for target in np.array(nodes) * half:
+        d = np.hypot(*(xy - target).T)
+        d[pick] = np.inf
+        pick.append(int(np.argmin(d)))
+    return [ties.tracks[on[k]].id for k in pick], xy[pick], ground[on][pick]
+
+
+def gcp_csv(ids: list[str], xy: np.ndarray, ground: np.ndarray) -> str:
+    """GCPs as the CSV that ``resect`` and ``rectify --gcps`` read: ``point,x,y,X,Y,Z`` (mm, m)."""
+    rows = [f"{p},{a:.4f},{b:.4f},{X:.3f},{Y:.3f},{Z:.3f}" for p, (a, b), (X, Y, Z) in zip(ids, xy, ground)]
+    return "\n".join(["point,x,y,X,Y,Z", *rows]) + "\n"
