@@ -15,32 +15,7 @@ from pathlib import Path
 
 from .student_copies import NOTEBOOK_DIR, notebook_text, write_student_copies
 
-__all__ = ["coalesce_streams", "execute_notebook", "main"]
-
-
-def coalesce_streams(outputs: list) -> list:
-    """Merge consecutive stream outputs of the same stream (how the kernel splits a print is timing, not content).
-
-    Examples
-    --------
-    >>> out = [{"output_type": "stream", "name": "stdout", "text": "a\\n"},
-    ...        {"output_type": "stream", "name": "stdout", "text": "b\\n"}]
-    >>> coalesce_streams(out)[0]["text"]
-    'a\\nb\\n'
-    """
-    merged: list = []
-    for out in outputs:
-        prev = merged[-1] if merged else None
-        if (
-            prev is not None
-            and out.get("output_type") == "stream"
-            and prev.get("output_type") == "stream"
-            and prev.get("name") == out.get("name")
-        ):
-            prev["text"] = prev["text"] + out["text"]
-        else:
-            merged.append(out)
-    return merged
+__all__ = ["execute_notebook", "main"]
 
 
 def execute_notebook(path: str | Path, timeout: float = 600) -> None:
@@ -56,13 +31,12 @@ def execute_notebook(path: str | Path, timeout: float = 600) -> None:
         timeout=timeout,
         kernel_name="python3",
         record_timing=False,
+        coalesce_streams=True,  # how the kernel splits one print into outputs is timing, not content
         resources={"metadata": {"path": str(path.parent)}},
     )
     client.execute()
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
-        if cell.cell_type == "code":
-            cell.outputs = coalesce_streams(cell.outputs)
     nb.metadata.pop("widgets", None)
     path.write_text(notebook_text(nb), encoding="utf-8")
 
