@@ -14,7 +14,7 @@ import pytest
 from cli_run import run
 
 import photolib.cli.raster as cli_raster
-from photolib.cli.outputs import AtomicOutputs, leftover_temporaries
+from photolib.outputs import AtomicOutputs, leftover_temporaries
 from photolib.rasterfile import read_geotiff, write_image
 from photolib.workbook.datasets import data_path
 from photolib.workbook.scene import load_scene
@@ -178,8 +178,8 @@ def test_an_interrupted_ortho_exits_promptly_and_removes_its_temporaries(files, 
 
 WATCHDOG = """
 import threading, time, pathlib, sys
-from photolib.cli.interrupts import handling_interrupts
-from photolib.cli.outputs import AtomicOutputs
+from photolib.interrupts import handling_interrupts
+from photolib.outputs import AtomicOutputs
 with handling_interrupts(), AtomicOutputs() as outputs:
     outputs.temporary(pathlib.Path(sys.argv[1]) / "o.tif")
     try:

@@ -20,8 +20,8 @@ Each command is one entry of :data:`COMMANDS` (a :class:`~photolib.cli.common.Co
 help texts, arguments, run), in its own module; what they share is in :mod:`photolib.cli.common`
 (the error boundary), :mod:`~photolib.cli.project` (project files), :mod:`~photolib.cli.tables`
 (CSV in and out), :mod:`~photolib.cli.gcps` (ground control points for resect and rectify),
-:mod:`~photolib.cli.outputs` (checked inputs, atomic outputs) and
-:mod:`~photolib.cli.interrupts` (Ctrl-C and SIGTERM).
+:mod:`~photolib.outputs` (checked inputs, atomic outputs) and
+:mod:`~photolib.interrupts` (Ctrl-C and SIGTERM).
 
 Exit status: 0 when every point was computed, 1 when some points failed (each one is
 reported on stderr with the reason; the others are still printed), 2 when the input
@@ -48,7 +48,7 @@ from typing import TextIO
 
 from . import intersect, match, monoplot, mosaic, raster, resect
 from .common import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE, Command, run_command
-from .interrupts import Interrupted, handling_interrupts
+from photolib.interrupts import Interrupted, handling_interrupts
 
 __all__ = [
     "main",

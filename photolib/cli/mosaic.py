@@ -16,7 +16,7 @@ from photolib.mosaic import NO_PHOTO, mosaic
 
 from .common import EXIT_OK, Command, finite_float, positive_float, reading
 from .match import IMAGES_HELP, project_photos
-from .outputs import AtomicOutputs
+from photolib.outputs import AtomicOutputs
 
 __all__ = ["COMMAND", "add_arguments", "run"]
 

@@ -7,7 +7,7 @@ beside it (:func:`photolib.rectify_object_space`, :func:`photolib.orthophoto`). 
 points instead of using an orientation (:func:`photolib.rectify_with_homography`,
 :func:`photolib.rectify_with_dlt`; the GCPs as ``resect`` reads them, :mod:`photolib.cli.gcps`)
 and reports the fit on stdout. A one-line summary goes to stdout. The outputs are written
-atomically (:mod:`photolib.cli.outputs`) and the grid's size is checked before the library
+atomically (:mod:`photolib.outputs`) and the grid's size is checked before the library
 allocates it. Exit status 0 on success, 1 when no cell of the output has data, 2 when the input
 cannot be used (one or two lines on stderr, never a traceback).
 """
@@ -46,7 +46,7 @@ from photolib.rectify_control import dlt_footprint
 
 from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
 from .gcps import add_gcps_argument, read_gcps
-from .outputs import AtomicOutputs, check_distinct, check_inputs
+from photolib.outputs import AtomicOutputs, check_distinct, check_inputs
 
 __all__ = ["RECTIFY", "ORTHO", "MODELS", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
 

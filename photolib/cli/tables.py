@@ -35,7 +35,7 @@ import numpy as np
 from photolib import InputError
 from photolib.report import csv_number
 
-from .outputs import check_inputs
+from photolib.outputs import check_inputs
 
 __all__ = [
     "PointTable",

@@ -3,7 +3,7 @@
 While a command runs, :func:`handling_interrupts` turns SIGINT and SIGTERM into
 :class:`Interrupted` (a :class:`KeyboardInterrupt`, so that no ``except Exception`` swallows it)
 in the main thread: the command unwinds, its ``with`` blocks remove their temporaries, and
-:func:`photolib.cli.main` returns ``128 + signal number``. Two things can keep an unwind from
+:func:`photolib.cli.main` (and the grade command) returns ``128 + signal number``. Two things can keep an unwind from
 ending -- a library thread that waits for a block that will never come, or a long C call -- so
 the first signal also starts a watchdog: if the command is still running ``GRACE`` seconds later,
 or when a second signal comes, the temporaries are removed and the process ends at once

@@ -1,15 +1,21 @@
-"""The files of a command: inputs checked up front, outputs written atomically.
+"""The files of a run: inputs checked up front, outputs checked and written atomically.
 
-Before anything is opened, :func:`check_inputs` refuses an input that exists but is not a
-regular file (a directory, a FIFO, a device such as ``/dev/zero``), and :func:`check_distinct`
-refuses an output -- or the world file written beside it -- that is an input or another
-output, comparing real paths (symbolic links resolved) and, for existing files, the files
-themselves (hard links).
+Every command of the command line and the grade command of the workbook go through this one
+module, so that they keep the same promises:
 
-:class:`AtomicOutputs` gives the library writer a temporary file beside each output (same
-folder, same suffix, so that its world file goes beside it too) and moves all of them into
-place with :func:`os.replace` only when every output of the run is complete; on an error or an
-interrupt the temporaries are removed and a file already at an output's path stays as it was.
+- :func:`check_inputs` refuses an input that exists but is not a regular file (a directory, a
+  FIFO, a device such as ``/dev/zero``);
+- :func:`check_distinct` refuses an output -- or, for a raster, the world file written beside it --
+  that is an input or another output, comparing real paths (symbolic links resolved) and, for
+  existing files, the files themselves (hard links);
+- :func:`check_writable` refuses, before any work, an output whose folder is missing, that is a
+  directory or a special file, or that is read-only (by its mode bits: a user who can write
+  anything, such as root, is still refused a file marked read-only);
+- :class:`AtomicOutputs` gives the writer a temporary file beside each output (same folder, same
+  suffix, so that its world file goes beside it too) and moves all of them into place with
+  :func:`os.replace` only when every output of the run is complete, after checking every target
+  once more; on an error or an interrupt the temporaries are removed and a file already at an
+  output's path stays as it was.
 
 >>> import os, tempfile
 >>> folder = tempfile.mkdtemp()
@@ -24,6 +30,11 @@ interrupt the temporaries are removed and a file already at an output's path sta
 Traceback (most recent call last):
 ...
 photolib.errors.InputError: --out is the same file as --image (...a.tif): refusing to overwrite an input; choose another output name
+>>> os.chmod(final, 0o444)
+>>> check_writable({"--out": final})
+Traceback (most recent call last):
+...
+photolib.errors.InputError: cannot write --out '...a.tif': it is read-only; refusing to replace it (choose another name, or make it writable)
 """
 
 from __future__ import annotations
@@ -37,16 +48,23 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from types import TracebackType
 
-from photolib import InputError, world_file_path
+from .errors import InputError
+from .rasterfile import world_file_path
 
 __all__ = [
+    "RASTER_SUFFIXES",
+    "has_world_file",
     "check_inputs",
     "check_distinct",
+    "check_writable",
     "AtomicOutputs",
     "remove_temporaries",
     "leftover_temporaries",
     "TEMPORARY_MARK",
 ]
+
+#: Outputs with these endings get a world file beside them (``X.tif`` -> ``X.tfw``); JSON, CSV do not.
+RASTER_SUFFIXES = (".tif", ".tiff")
 
 #: Part of the name of every temporary output (``.NAME.XXXXXXXX.partial.tif``).
 TEMPORARY_MARK = ".partial"
@@ -93,6 +111,15 @@ def check_inputs(inputs: Mapping[str, str | os.PathLike | None]) -> None:
             raise InputError(f"{path}: {what} must be a regular file, not {_kind(mode)}")
 
 
+def has_world_file(path: str | os.PathLike) -> bool:
+    """Whether an output at ``path`` is a raster written with a world file beside it (:data:`RASTER_SUFFIXES`).
+
+    >>> has_world_file("o.TIF"), has_world_file("ties.json"), has_world_file("grades.csv")
+    (True, False, False)
+    """
+    return Path(path).suffix.lower() in RASTER_SUFFIXES
+
+
 def _same(a: str, b: str) -> bool:
     if os.path.realpath(a) == os.path.realpath(b):
         return True
@@ -110,8 +137,8 @@ def check_distinct(
     Parameters
     ----------
     inputs, outputs : mapping of str -> path or None
-        The option (or what the file is) -> its path; None entries are skipped. Each output
-        ``X.tif`` also stands for its world file ``X.tfw``.
+        The option (or what the file is) -> its path; None entries are skipped. Each raster
+        output ``X.tif`` also stands for its world file ``X.tfw`` (:func:`has_world_file`).
 
     Raises
     ------
@@ -122,10 +149,9 @@ def check_distinct(
     outs = []  # (option, what, path)
     for option, p in outputs.items():
         if p is not None:
-            outs += [
-                (option, option, os.fspath(p)),
-                (option, f"the world file of {option}", os.fspath(world_file_path(p))),
-            ]
+            outs.append((option, option, os.fspath(p)))
+            if has_world_file(p):
+                outs.append((option, f"the world file of {option}", os.fspath(world_file_path(p))))
     for k, (option, what, path) in enumerate(outs):
         for in_what, in_path in ins:
             if _same(path, in_path):
@@ -136,6 +162,53 @@ def check_distinct(
         for other_option, other, other_path in outs[:k]:
             if other_option != option and _same(path, other_path):
                 raise InputError(f"{what} and {other} are the same file ({path}); give them different names")
+
+
+def _writable_problem(path: str) -> str | None:
+    """Why ``path`` cannot be replaced by a new file, or None (see :func:`check_writable`)."""
+    real = os.path.realpath(path)
+    folder = os.path.dirname(real) or "."
+    if not os.path.isdir(folder):
+        return f"the folder '{os.path.dirname(path) or '.'}' does not exist"
+    try:
+        st = os.stat(real)
+    except FileNotFoundError:
+        st = None
+    except (OSError, ValueError) as e:
+        return f"cannot look at it ({getattr(e, 'strerror', None) or e})"
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        return f"it exists and is {_kind(st.st_mode)}, not a file"
+    if st is not None and not st.st_mode & 0o222:
+        return "it is read-only; refusing to replace it (choose another name, or make it writable)"
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return f"the folder '{os.path.dirname(path) or '.'}' is not writable"
+    return None
+
+
+def check_writable(outputs: Mapping[str, str | os.PathLike | None]) -> None:
+    """Refuse, before any work, an output that cannot be replaced: a missing folder, a directory or a
+    special file at its path, a read-only file (its mode bits, whoever runs), a folder not writable.
+
+    Parameters
+    ----------
+    outputs : mapping of str -> path or None
+        The option -> its path; None entries are skipped. A raster output's world file is checked too.
+
+    Raises
+    ------
+    InputError
+        ``"cannot write --out 'o.tif': it is read-only; ..."`` and the like.
+    """
+    for option, p in outputs.items():
+        if p is None:
+            continue
+        paths = [(option, os.fspath(p))]
+        if has_world_file(p):
+            paths.append((f"the world file of {option}", os.fspath(world_file_path(p))))
+        for what, path in paths:
+            problem = _writable_problem(path)
+            if problem is not None:
+                raise InputError(f"cannot write {what} '{path}': {problem}")
 
 
 def _default_mode(final: Path) -> int:
@@ -178,9 +251,12 @@ class AtomicOutputs(contextlib.AbstractContextManager):
     def __init__(self) -> None:
         self._pairs: list[tuple[Path, Path]] = []
 
-    def temporary(self, final: str | os.PathLike, *, world: bool = True) -> Path:
+    def temporary(self, final: str | os.PathLike, *, world: bool | None = None) -> Path:
         """A new empty file beside ``final`` (real path) with its suffix, for the writer; with
-        ``world``, also the world file the writer puts beside it (:func:`photolib.world_file_path`)."""
+        ``world`` (default: for a raster, :func:`has_world_file`), also the world file the writer
+        puts beside it (:func:`photolib.world_file_path`)."""
+        if world is None:
+            world = has_world_file(final)
         target = Path(os.path.realpath(final))
         while True:
             fd, name = tempfile.mkstemp(
@@ -202,7 +278,15 @@ class AtomicOutputs(contextlib.AbstractContextManager):
             return tmp
 
     def commit(self) -> None:
-        """Move every temporary into place (signals held back meanwhile, so that the outputs stay together)."""
+        """Move every temporary into place (signals held back meanwhile, so that the outputs stay together).
+
+        Every target is checked first (:func:`check_writable`'s rules): if one of them cannot be
+        replaced, nothing is moved and :class:`~photolib.errors.InputError` says which.
+        """
+        for _, final in self._pairs:
+            problem = _writable_problem(os.fspath(final))
+            if problem is not None:
+                raise InputError(f"cannot write '{final}': {problem}")
         held = {signal.SIGINT, signal.SIGTERM}
         blocked = hasattr(signal, "pthread_sigmask")
         if blocked:
