@@ -6,188 +6,75 @@ one module (named in the groups below); the modules themselves stay importable f
 (result classes, constants). The teaching helpers (datasets, synthetic scenes, self-checks) are
 in :mod:`photolib.workbook`; the command line is :mod:`photolib.cli`.
 
+The names are loaded lazily (as SPEC 1 describes it for scientific Python): ``import photolib``
+reads the list of public names from ``__init__.pyi`` and imports nothing else; a module (and
+SciPy or scikit-image behind it) is imported the first time one of its names is used. So every
+command and every notebook kernel starts quickly, and Ctrl-C during start-up is handled. Four
+public functions share their name with their module (``collinearity``, ``dlt_resection``,
+``monoplot``, ``mosaic``): as attributes of the package they are the functions; the modules are
+``importlib.import_module("photolib.monoplot")``.
+
 >>> import photolib
 >>> photolib.rotation_matrix(0, 0, 0, unit="deg").tolist()
 [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 """
 
-# errors: every exception photolib raises
-from .errors import (
-    BehindCameraError,
-    ConvergenceError,
-    CriticalConfigurationError,
-    DemError,
-    DemFileNotFoundError,
-    GeometryError,
-    ImageFileError,
-    ImageSizeError,
-    InputError,
-    InsufficientControlError,
-    MemoryBudgetError,
-    OutsideDemError,
-    ParallelRaysError,
-    PhotolibError,
-    PlausibilityWarning,
-    ProjectFileError,
-    RasterFormatError,
-    SingularSystemError,
-    ZeroParallaxError,
-)
-
-# rotation, orientation, sensor: the camera and its attitude
-from .rotation import R1, R2, R3, angles_from_matrix, rotation_matrix  # isort: skip
-from .orientation import Camera, Photo  # isort: skip
-from .sensor import Sensor, fiducial_transformation  # isort: skip
-
-# collinearity equations (generated partials), DLT
-from .collinearity import (  # isort: skip
-    collinearity,
-    depth,
-    eop_jacobian,
-    ground_jacobian,
-    image_ray,
-    inverse_collinearity,
-    ray_point_at_height,
-)
-from .dlt import DltParameters, dlt_design_matrix, dlt_from_orientation, dlt_intersection, dlt_projection  # isort: skip
-
-# space intersection and its precision
-from .parallax import parallax_applicable, parallax_initial_values  # isort: skip
-from .intersection import collinearity_intersection  # isort: skip
-from .precision import error_ellipsoid, minimal_detectable_blunder, normal_case_precision, prior_covariance  # isort: skip
-
-# resection and rectification from ground control points (exercise 5.3)
-from .homography import projective_transformation, relief_displacement_error  # isort: skip
-from .dlt_resection import decompose_dlt, dlt_resection  # isort: skip
-from .resection import similarity_initial_values, space_resection  # isort: skip
-from .robust import data_snooping, ransac_resection  # isort: skip
-from .comparison import compare_orientation  # isort: skip
-
-# terrain, rasters and files
-from .grid import Georeference  # isort: skip
-from .dem import DEM  # isort: skip
-from .demfile import read_dem  # isort: skip
-from .rasterfile import read_geotiff, read_image, read_world_file, world_file_path, write_geotiff, write_image  # isort: skip
-from .io import Project, load_project  # isort: skip
-
-# monoplotting, rectification, orthophoto
-from .monoplot import lecture_convergence_factor, monoplot, monoplot_lecture, monoplot_robust  # isort: skip
-from .kernels import RESAMPLING, resample  # isort: skip
-from .gridmap import CODES  # isort: skip
-from .rectify import (  # isort: skip
-    image_footprint,
-    nominal_gsd,
-    rectification_homography,
-    rectify_image_space,
-    rectify_object_space,
-    relief_displacement,
-)
-from .rectify_control import rectify_with_dlt, rectify_with_homography  # isort: skip
-from .visibility import hidden_from_camera  # isort: skip
-from .ortho import orthophoto  # isort: skip
-from .mosaic import mosaic, ortho_difference  # isort: skip
-
-# automatic tie points between real photos
-from .tiepoints import find_tie_points, intersect_tracks, write_tie_points  # isort: skip
+import importlib
+import sys
 
 __version__ = "0.1.0"
 
-__all__ = [
-    # errors
-    "PhotolibError",
-    "InputError",
-    "ProjectFileError",
-    "GeometryError",
-    "ParallelRaysError",
-    "BehindCameraError",
-    "ZeroParallaxError",
-    "SingularSystemError",
-    "ConvergenceError",
-    "DemError",
-    "OutsideDemError",
-    "DemFileNotFoundError",
-    "RasterFormatError",
-    "CriticalConfigurationError",
-    "InsufficientControlError",
-    "ImageSizeError",
-    "ImageFileError",
-    "MemoryBudgetError",
-    "PlausibilityWarning",
-    # camera
-    "R1",
-    "R2",
-    "R3",
-    "rotation_matrix",
-    "angles_from_matrix",
-    "Camera",
-    "Photo",
-    "Sensor",
-    "fiducial_transformation",
-    # collinearity, DLT
-    "collinearity",
-    "inverse_collinearity",
-    "depth",
-    "image_ray",
-    "ray_point_at_height",
-    "ground_jacobian",
-    "eop_jacobian",
-    "DltParameters",
-    "dlt_from_orientation",
-    "dlt_projection",
-    "dlt_design_matrix",
-    "dlt_intersection",
-    # intersection, precision
-    "parallax_initial_values",
-    "parallax_applicable",
-    "collinearity_intersection",
-    "error_ellipsoid",
-    "prior_covariance",
-    "minimal_detectable_blunder",
-    "normal_case_precision",
-    # resection, control
-    "projective_transformation",
-    "relief_displacement_error",
-    "dlt_resection",
-    "decompose_dlt",
-    "similarity_initial_values",
-    "space_resection",
-    "data_snooping",
-    "ransac_resection",
-    "compare_orientation",
-    # terrain, rasters, files
-    "DEM",
-    "read_dem",
-    "Georeference",
-    "read_image",
-    "write_image",
-    "read_geotiff",
-    "write_geotiff",
-    "read_world_file",
-    "world_file_path",
-    "Project",
-    "load_project",
-    # monoplotting, rectification, orthophoto
-    "monoplot",
-    "monoplot_lecture",
-    "monoplot_robust",
-    "lecture_convergence_factor",
-    "RESAMPLING",
-    "CODES",
-    "nominal_gsd",
-    "relief_displacement",
-    "rectification_homography",
-    "image_footprint",
-    "resample",
-    "rectify_image_space",
-    "rectify_object_space",
-    "rectify_with_homography",
-    "rectify_with_dlt",
-    "orthophoto",
-    "mosaic",
-    "ortho_difference",
-    # tie points
-    "find_tie_points",
-    "intersect_tracks",
-    "write_tie_points",
-    "hidden_from_camera",
-]
+
+def _public_names() -> tuple[dict[str, str], list[str]]:
+    """The public name -> its module (the ``from .module import name`` lines) and ``__all__``, read
+    from the stub ``__init__.pyi`` with plain string operations (no import: this runs at start-up)."""
+    where: dict[str, str] = {}
+    order: list[str] = []
+    module, target, open_bracket = "", None, False
+    with open(__file__[: -len(".py")] + ".pyi", encoding="utf-8") as stub:
+        for line in stub:
+            words = line.split("#")[0].replace(",", " ").replace("(", " ( ").replace(")", " ) ").split()
+            if words[:1] == ["from"] and words[1].startswith(".") and words[2:3] == ["import"]:
+                module, target, words = words[1][1:], "import", words[3:]
+                open_bracket = words[:1] == ["("]
+            elif words[:2] == ["__all__", "="]:
+                target, words, open_bracket = "all", words[2:], True
+            for word in words:
+                if target == "import" and word not in ("(", ")"):
+                    where[word] = module
+                elif target == "all" and word[:1] in "'\"":
+                    order.append(word.strip("'\""))
+            if not open_bracket or ")" in words or "]" in words:
+                target, open_bracket = None, False
+    return where, order
+
+
+_WHERE, __all__ = _public_names()
+
+
+def __getattr__(name: str) -> object:
+    """Import the module of a public name when the name is first used, and keep the name."""
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'photolib' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """The public names with the package's own attributes (tab completion)."""
+    return sorted(set(globals()) | set(__all__))
+
+
+class _Package(type(sys)):
+    """The package's module type: a submodule that shares its name with a public function (``photolib.monoplot``)
+    does not replace the function as an attribute when the submodule is imported."""
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if isinstance(value, type(sys)) and name in _WHERE:
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
