@@ -186,7 +186,7 @@ def dlt_resection(
     A = np.empty((2 * len(g), 12))
     A[0::2] = np.hstack([Xn, z, -a[:, :1] * Xn])
     A[1::2] = np.hstack([z, Xn, -a[:, 1:2] * Xn])
-    _, sv, Vt = np.linalg.svd(A)
+    _, sv, Vt = np.linalg.svd(A, full_matrices=False)  # (2N, 12) U, not the 2N x 2N one: O(N) memory
     Pn = Vt[-1].reshape(3, 4)
     P = np.linalg.inv(Ti) @ Pn @ Tg
     params = DltParameters.from_matrix(P, name=name)
