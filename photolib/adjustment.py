@@ -28,6 +28,7 @@ __all__ = [
     "solve_normal_equations",
     "symmetric_3x3_cofactors",
     "symmetric_3x3_solution",
+    "symmetric_3x3_eigenvalues",
     "solve_symmetric_3x3",
     "invert_symmetric_3x3",
     "w_critical",
@@ -133,6 +134,57 @@ def symmetric_3x3_cofactors(
     with np.errstate(divide="ignore", invalid="ignore"):
         singular = ~(det / (n00 * n11 * n22) >= SINGULAR_RATIO)
     return (c00, c01, c02, c11, c12, c22), det, singular
+
+
+#: Matrices with 1 - |r| below this (two eigenvalues within ~0.1 % of each other) are solved by LAPACK.
+_NEARLY_EQUAL = 1e-6
+
+
+def symmetric_3x3_eigenvalues(
+    n00: np.ndarray, n01: np.ndarray, n02: np.ndarray, n11: np.ndarray, n12: np.ndarray, n22: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues of many symmetric 3 x 3 matrices given element by element, in closed form.
+
+    The trigonometric solution of the characteristic cubic (O. K. Smith, 1961): with q = tr(N) / 3,
+    p = sqrt(tr((N - qI)^2) / 6) and r = det((N - qI) / p) / 2, the eigenvalues are
+    q + 2p cos(acos(r) / 3 + 2 pi k / 3). Near |r| = 1 (two eigenvalues nearly equal) the arc
+    cosine would amplify rounding to about 1e-8 of the largest eigenvalue, so those few matrices
+    go to LAPACK (:func:`numpy.linalg.eigvalsh`); elsewhere the error is a few units of the largest
+    eigenvalue's last digits, as LAPACK's, at a fraction of its time on millions of matrices.
+
+    Parameters
+    ----------
+    n00, n01, n02, n11, n12, n22 : ndarray, shape (M,)
+        The upper triangle of each matrix.
+
+    Returns
+    -------
+    smallest, middle, largest : ndarray, shape (M,)
+
+    Examples
+    --------
+    >>> lo, mid, hi = symmetric_3x3_eigenvalues(*(np.array([v]) for v in (2.0, 1.0, 0.0, 2.0, 0.0, 5.0)))
+    >>> print(lo, mid, hi)
+    [1.] [3.] [5.]
+    """
+    q = (n00 + n11 + n22) / 3.0
+    d00, d11, d22 = n00 - q, n11 - q, n22 - q
+    off = n01 * n01 + n02 * n02 + n12 * n12
+    p = np.sqrt((d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * off) / 6.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        det = d00 * (d11 * d22 - n12 * n12) - n01 * (n01 * d22 - n12 * n02) + n02 * (n01 * n12 - d11 * n02)
+        r = np.where(p > 0, det / (2.0 * p**3), 0.0)
+    angle = np.arccos(np.clip(r, -1.0, 1.0)) / 3.0
+    largest = q + 2.0 * p * np.cos(angle)
+    smallest = q + 2.0 * p * np.cos(angle + 2.0 * np.pi / 3.0)
+    middle = 3.0 * q - largest - smallest
+    near = np.flatnonzero(~(np.abs(r) < 1.0 - _NEARLY_EQUAL))
+    if near.size:
+        N = np.stack([n00, n01, n02, n01, n11, n12, n02, n12, n22], axis=-1)[near].reshape(-1, 3, 3)
+        ev = np.linalg.eigvalsh(np.nan_to_num(N))
+        ev[~np.isfinite(N).all(axis=(1, 2))] = np.nan
+        smallest[near], middle[near], largest[near] = ev.T
+    return smallest, middle, largest
 
 
 def symmetric_3x3_solution(

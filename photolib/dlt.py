@@ -24,9 +24,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from ._blocks import block_starts
+from ._blocks import block_map, block_starts
 from ._checks import instance_of
-from .adjustment import MIN_INTERSECTION_ANGLE_DEG, image_observations, largest_ray_angles, solve_symmetric_3x3
+from .adjustment import (
+    MIN_INTERSECTION_ANGLE_DEG,
+    image_observations,
+    largest_ray_angles,
+    solve_symmetric_3x3,
+    symmetric_3x3_eigenvalues,
+)
 from .errors import InputError, ParallelRaysError, SingularSystemError
 from .orientation import Photo
 
@@ -312,10 +318,33 @@ class DltIntersection:
 
     @property
     def condition(self) -> np.ndarray:
-        """Condition number of A^T A per point, shape (N,): how well each system is posed."""
-        ev = np.linalg.eigvalsh(self.normal_matrix)
-        with np.errstate(divide="ignore"):
-            return ev[:, -1] / ev[:, 0]
+        """Condition number of A^T A per point, shape (N,): how well each system is posed; inf where the
+        system is singular (its smallest eigenvalue not above the rounding error of the largest)."""
+        n = len(self.observations)
+        out = np.empty(n)
+
+        def block(start: int) -> None:
+            obs = self.observations[start : start + _CONDITION_BLOCK]
+            n6 = [np.zeros(len(obs)) for _ in range(6)]
+            for P, xy in zip(self.matrices, np.moveaxis(obs, 1, 0)):
+                for row, coordinate in ((0, xy[:, 0]), (1, xy[:, 1])):  # this photo's rows of A, element by element
+                    a = [P[row, i] - P[2, i] * coordinate for i in range(3)]
+                    for k, (i, j) in enumerate(_UPPER):
+                        n6[k] += a[i] * a[j]
+            smallest, _, largest = symmetric_3x3_eigenvalues(*n6)
+            singular = ~(smallest > 8 * np.finfo(float).eps * largest)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out[start : start + len(obs)] = np.where(singular, np.inf, largest / np.where(singular, 1.0, smallest))
+
+        block_map(block, block_starts(n, _CONDITION_BLOCK))
+        return out
+
+
+#: Points per block of :attr:`DltIntersection.condition` (its temporaries stay in cache).
+_CONDITION_BLOCK = 16384
+
+#: The upper triangle of a symmetric 3 x 3 matrix, element by element.
+_UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
 def _max_ray_angle(params: list[DltParameters], xy: np.ndarray) -> np.ndarray:

@@ -139,3 +139,38 @@ def test_bad_inputs():
         normalization_2d(np.ones((3, 3)))
     with pytest.raises(InputError, match="coinciding"):
         normalization_3d(np.ones((4, 3)))
+
+
+def test_symmetric_3x3_eigenvalues_match_lapack_also_for_repeated_ones():
+    from photolib.adjustment import symmetric_3x3_eigenvalues
+
+    rng = np.random.default_rng(3)
+    m = 20000
+    Q, _ = np.linalg.qr(rng.normal(size=(m, 3, 3)))
+    lam = np.sort(10 ** rng.uniform(-12, 0, (m, 3)), axis=1) * 10 ** rng.uniform(-3, 6, (m, 1))
+    lam[:500, 1] = lam[:500, 2]  # the two largest equal
+    lam[500:1000, 0] = lam[500:1000, 1]  # the two smallest equal
+    lam[1000:1500] = lam[1000:1500, :1]  # all three
+    N = Q @ (lam[:, :, None] * np.swapaxes(Q, 1, 2))
+    N = (N + np.swapaxes(N, 1, 2)) / 2
+    expected = np.linalg.eigvalsh(N)
+    got = np.stack(
+        symmetric_3x3_eigenvalues(*(N[:, i, j] for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))), 1
+    )
+    assert np.max(np.abs(got - expected) / expected[:, 2:]) < 1e-12
+
+
+def test_condition_is_that_of_the_normal_matrix_and_inf_when_singular():
+    from photolib import collinearity
+
+    rng = np.random.default_rng(5)
+    p1 = Photo(Camera(0.008, -0.012, 152.14), 2, 3, 6.1, 1114, 862, 1600, unit="deg")
+    p2 = Photo(Camera(0.008, -0.012, 152.14), -1, 2, 4, 1990, 901, 1605, unit="deg")
+    ground = np.column_stack([rng.uniform(1200, 1900, 3000), rng.uniform(600, 1200, 3000), rng.uniform(0, 300, 3000)])
+    xy = np.stack([collinearity(p1, ground), collinearity(p2, ground)], axis=1)
+    result = dlt_intersection([p1, p2], xy)
+    ev = np.linalg.eigvalsh(result.normal_matrix)
+    np.testing.assert_allclose(result.condition, ev[:, 2] / ev[:, 0], rtol=1e-10)
+    result.matrices[1] = result.matrices[0]  # both photos the same camera and the same observations:
+    result.observations[:, 1] = result.observations[:, 0]  # A has rank 2, the system is singular
+    assert np.isinf(result.condition).all()
