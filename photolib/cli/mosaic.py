@@ -13,10 +13,10 @@ from typing import TextIO
 
 from photolib import RESAMPLING, ImageFileError, InputError, read_dem
 from photolib.mosaic import NO_PHOTO, mosaic
+from photolib.outputs import AtomicOutputs
 
 from .common import EXIT_OK, Command, finite_float, positive_float, reading
 from .match import IMAGES_HELP, project_photos
-from photolib.outputs import AtomicOutputs
 
 __all__ = ["COMMAND", "add_arguments", "run"]
 

@@ -42,11 +42,11 @@ from photolib import (
 )
 from photolib.crs import parse_crs
 from photolib.gcp import MIN_POINTS
+from photolib.outputs import AtomicOutputs, check_distinct, check_inputs
 from photolib.rectify_control import dlt_footprint
 
 from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
 from .gcps import add_gcps_argument, read_gcps
-from photolib.outputs import AtomicOutputs, check_distinct, check_inputs
 
 __all__ = ["RECTIFY", "ORTHO", "MODELS", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
 
