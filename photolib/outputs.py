@@ -54,6 +54,7 @@ from .rasterfile import world_file_path
 __all__ = [
     "RASTER_SUFFIXES",
     "has_world_file",
+    "file_kind",
     "check_inputs",
     "check_distinct",
     "check_writable",
@@ -81,7 +82,12 @@ _KINDS = (
 )
 
 
-def _kind(mode: int) -> str:
+def file_kind(mode: int) -> str:
+    """What a file of ``st_mode`` ``mode`` is, for a message: ``"a directory"``, ``"a named pipe (FIFO)"``, ...
+
+    >>> file_kind(stat.S_IFIFO | 0o644)
+    'a named pipe (FIFO)'
+    """
     return next((name for test, name in _KINDS if test(mode)), "not a regular file")
 
 
@@ -108,7 +114,7 @@ def check_inputs(inputs: Mapping[str, str | os.PathLike | None]) -> None:
         except (OSError, ValueError) as e:
             raise InputError(f"{path}: cannot read {what} ({getattr(e, 'strerror', None) or e})") from None
         if not stat.S_ISREG(mode):
-            raise InputError(f"{path}: {what} must be a regular file, not {_kind(mode)}")
+            raise InputError(f"{path}: {what} must be a regular file, not {file_kind(mode)}")
 
 
 def has_world_file(path: str | os.PathLike) -> bool:
@@ -177,7 +183,7 @@ def _writable_problem(path: str) -> str | None:
     except (OSError, ValueError) as e:
         return f"cannot look at it ({getattr(e, 'strerror', None) or e})"
     if st is not None and not stat.S_ISREG(st.st_mode):
-        return f"it exists and is {_kind(st.st_mode)}, not a file"
+        return f"it exists and is {file_kind(st.st_mode)}, not a file"
     if st is not None and not st.st_mode & 0o222:
         return "it is read-only; refusing to replace it (choose another name, or make it writable)"
     if not os.access(folder, os.W_OK | os.X_OK):
