@@ -8,24 +8,62 @@ dicts; anything else counts as no answer) and evaluates them in its own process 
 checks of :mod:`photolib.workbook.exercises`, in the "graded" feedback mode (right / wrong / which
 step, never how far off). The notebook's own check cells play no part: a student who edits or
 deletes them, or defines a fake check function, gains nothing. A notebook that fails to run (an
-error outside the exercise cells, a time-out) scores what it reached.
+error outside the exercise cells, a time-out: the kernel is interrupted) scores what it reached;
+its items that scored 0 say where it stopped.
 
 One CSV row per checked item: ``student,notebook,exercise,item,score,max_score,feedback``. In addition,
 an exercise whose solution cell calls a function its task does not allow (:data:`NOT_ALLOWED`, e.g.
 ``dlt_intersection`` in exercise 5.1) gets a row "functions used" worth 0 of 0 that names it: the
 scores stay as the checks give them, and the instructor decides.
+
+The command keeps the promises of the command line (:mod:`photolib.cli`), with the same
+:mod:`photolib.outputs` and :mod:`photolib.interrupts`:
+
+- **Usage errors first.** Before any notebook runs, one or two plain lines ``error: ...`` on
+  stderr and exit status 2, nothing written: a SUBMISSIONS_DIR that is missing, not a folder or
+  holds no student folder; a ``--timeout`` that is not a positive finite number; an ``--out`` in a
+  missing folder, that is a directory, read-only, a notebook's name, or the same file as a
+  submitted one (real path or hard link).
+- **One notebook never stops the class.** A notebook that cannot be read or run -- not UTF-8, not
+  JSON, not a notebook, a directory, a FIFO or a device (refused by :func:`os.stat` before it is
+  opened, so nothing hangs), larger than :data:`~photolib.workbook.grading_files.MAX_NOTEBOOK_BYTES`,
+  its kernel died or did not start -- is named on stderr and scores 0 on every item of its exercises,
+  the feedback saying ``not graded: NAME: why``; the other notebooks and students are graded.
+- **Missing notebooks are named.** The notebooks expected are those of ``--notebooks``, else each
+  graded notebook that some student handed in. A student without one of them (none, or misnamed:
+  a near-miss name such as ``02_intersection_DLT.ipynb`` is pointed out) is named on stderr and
+  scores 0 on its items with ``not submitted``; an empty student folder thus scores 0 on all of them.
+- **Atomic CSV.** The CSV is written beside ``--out`` and moved into place when complete
+  (:class:`~photolib.outputs.AtomicOutputs`): a grades file already there is replaced whole or not at all.
+- **Interrupts.** SIGINT (Ctrl-C) and SIGTERM kill the running kernel (its process group), write
+  nothing, print ``interrupted (SIGINT)`` / ``interrupted (SIGTERM)`` and exit with 130 / 143.
+- **One error boundary.** Anything unexpected is one line ``error: unexpected ...``, exit status 2,
+  never a traceback.
+
+Exit status: 0 every expected notebook was graded and ran to its end; 1 some notebook did not run
+to its end, was not graded or was not submitted (each named on stderr, the CSV written with every
+row); 2 the input cannot be used (nothing written); 130 / 143 interrupted by SIGINT / SIGTERM.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
 import csv
-import json
 import os
 import re
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, TextIO
+
+from photolib._checks import positive_number
+from photolib.errors import InputError, PhotolibError
+from photolib.interrupts import Interrupted, handling_interrupts
+from photolib.outputs import AtomicOutputs
 
 from .exercises import (
     check_collinearity_steps,
@@ -45,19 +83,45 @@ from .exercises import (
     check_rotation_steps,
 )
 from .exercises.feedback import ExerciseReport, set_feedback_mode
+from .grading_files import (
+    Listing,
+    NotebookReadError,
+    check_grades_output,
+    check_submissions,
+    describe,
+    expected_notebooks,
+    list_folder,
+    missing_notebook,
+    near_miss,
+    one_line,
+    read_notebook,
+)
+from .grading_kernel import collect_answers
 
 __all__ = [
     "GRADED",
     "NOT_ALLOWED",
     "COLUMNS",
+    "EXIT_OK",
+    "EXIT_FAILED",
+    "EXIT_UNUSABLE",
     "Graded",
     "names_used",
     "not_allowed_rows",
+    "zero_rows",
     "collect_answers",
     "grade_notebook",
     "grade_folder",
+    "write_grades",
     "main",
 ]
+
+#: Every expected notebook was graded and ran to its end.
+EXIT_OK = 0
+#: Some notebook did not run to its end, was not graded or was not submitted (each named on stderr).
+EXIT_FAILED = 1
+#: The input cannot be used (one or two plain lines on stderr, nothing written).
+EXIT_UNUSABLE = 2
 
 #: Per notebook: the exercises (name, the answer variable, the check).
 GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...]] = {
@@ -168,7 +232,7 @@ def names_used(source: str) -> set[str]:
 
     try:
         tree = ast.parse(source)
-    except SyntaxError:  # not Python (a %magic, a typo): look for the words themselves
+    except (SyntaxError, ValueError, RecursionError, MemoryError):  # not Python (a %magic, a typo): the words
         words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", source))
         return words | {"." + w for w in re.findall(r"\.([A-Za-z_][A-Za-z0-9_]*)", source)}
     used = set()
@@ -182,17 +246,22 @@ def names_used(source: str) -> set[str]:
     return used
 
 
-def not_allowed_rows(student: str, path: Path) -> list[dict]:
+def _grade_id(cell: Any) -> str | None:
+    nbgrader = cell.get("metadata", {}).get("nbgrader", {})
+    grade_id = nbgrader.get("grade_id") if isinstance(nbgrader, dict) else None
+    return grade_id if isinstance(grade_id, str) else None
+
+
+def not_allowed_rows(student: str, path: Path, nb: Any = None) -> list[dict]:
     """A row (score 0 of 0) for each exercise whose solution cell uses a name its task does not allow.
 
     The check of the answers is not changed by it: the row tells the instructor, who decides.
+    ``nb`` is the notebook already read (:func:`~photolib.workbook.grading_files.read_notebook`), else it is read from ``path``.
     """
-    import nbformat
-
-    nb = nbformat.read(path, as_version=4)
+    nb = read_notebook(path) if nb is None else nb
     rows = []
     for cell in nb.cells:
-        grade_id = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        grade_id = _grade_id(cell)
         if cell.cell_type != "code" or grade_id not in NOT_ALLOWED:
             continue
         exercise, names = NOT_ALLOWED[grade_id]
@@ -217,142 +286,293 @@ def not_allowed_rows(student: str, path: Path) -> list[dict]:
 #: The CSV columns.
 COLUMNS = ("student", "notebook", "exercise", "item", "score", "max_score", "feedback")
 
-_MARK = "@@photolib-answers@@"
-
-# Run in the student's kernel after the notebook: the answer variables as JSON (plain data only).
-_COLLECT = """
-def _photolib_collect(names):
-    import json as _j
-    def plain(v, depth=0):
-        if depth > 6:
-            raise TypeError
-        if v is None or type(v) in (bool, int, float, str):
-            return v
-        if type(v).__module__ == "numpy" and hasattr(v, "tolist"):
-            return plain(v.tolist(), depth + 1)
-        if type(v) in (list, tuple):
-            return [plain(x, depth + 1) for x in v]
-        if type(v) is dict:
-            return {str(k): plain(x, depth + 1) for k, x in v.items()}
-        raise TypeError
-    out = {}
-    for n in names:
-        try:
-            out[n] = plain(globals()[n])
-        except Exception:
-            out[n] = None
-    print(MARK + _j.dumps(out, allow_nan=True))
-_photolib_collect(NAMES)
-del _photolib_collect
-"""
-
 
 @dataclass
 class Graded:
-    """The grading of one notebook: the CSV rows and whether the notebook ran to its end."""
+    """The grading of one notebook.
+
+    Attributes
+    ----------
+    rows : list of dict
+        The CSV rows (:data:`COLUMNS`).
+    ran : bool
+        Whether the notebook ran to its end (False also when it was not graded or not submitted).
+    problem : str
+        Why not ("cell 3: RuntimeError: broken", "not a notebook (...)"), else "".
+    graded : bool
+        False when its items scored 0 without its answers: not submitted, unreadable, its kernel died.
+    """
 
     rows: list[dict]
     ran: bool
     problem: str = ""
+    graded: bool = True
 
 
-def collect_answers(path: Path, names: Sequence[str], timeout: float) -> tuple[dict, bool, str]:
-    """Execute the notebook in a fresh kernel; the answer variables it left (dict), whether it ran, and why not."""
-    import nbformat
-    from nbclient import NotebookClient
-    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
-
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
-    )
-    ran, problem = True, ""
-    with client.setup_kernel(env=_graded_env()):
-        for i, cell in enumerate(nb.cells):
-            if cell.cell_type != "code":
-                continue
-            try:
-                client.execute_cell(cell, i)
-            except (CellExecutionError, CellTimeoutError) as e:
-                ran, problem = False, f"cell {i}: {type(e).__name__}: {str(e).strip().splitlines()[-1][:200]}"
-                break
-            except DeadKernelError as e:
-                return {}, False, f"cell {i}: the kernel died ({e})"
-        code = _COLLECT.replace("MARK", repr(_MARK)).replace("NAMES", repr(list(names)))
-        probe = nbformat.v4.new_code_cell(code)
-        nb.cells.append(probe)
-        try:
-            client.execute_cell(probe, len(nb.cells) - 1)
-        except (CellExecutionError, CellTimeoutError, DeadKernelError) as e:
-            return {}, False, problem or f"the answers could not be read: {type(e).__name__}"
-    text = "".join(o.get("text", "") for o in probe.outputs if o.get("output_type") == "stream")
-    found = [line[len(_MARK) :] for line in text.splitlines() if line.startswith(_MARK)]
-    return (json.loads(found[-1]) if found else {}), ran, problem
-
-
-def _graded_env() -> dict:
-    return dict(os.environ, PHOTOLIB_FEEDBACK="graded")
-
-
-def grade_notebook(student: str, path: Path, timeout: float = 300) -> Graded:
-    """Grade one student's notebook: one row per checked item (all zero when it has no graded exercise)."""
-    exercises = GRADED[path.name]
-    answers, ran, problem = collect_answers(path, [var for _, var, _ in exercises], timeout)
-    rows = []
+@contextlib.contextmanager
+def _graded_mode() -> Iterator[None]:
     set_feedback_mode("graded")
     try:
-        for exercise, var, check in exercises:
-            report = check(answers.get(var))
-            for entry in report.points:
-                rows.append(
-                    dict(
-                        student=student,
-                        notebook=path.name,
-                        exercise=exercise,
-                        item=report.label(entry),
-                        score=int(entry.status == "correct"),
-                        max_score=1,
-                        feedback=entry.message,
-                    )
-                )
+        yield
     finally:
         set_feedback_mode(None)
-    rows += not_allowed_rows(student, path)
-    return Graded(rows, ran, problem)
 
 
-def grade_folder(submissions: str | Path, timeout: float = 300) -> tuple[list[dict], list[str]]:
-    """Grade every student's notebooks: (rows, the notebooks that did not run as "student/notebook: why")."""
+def _row(student: str, notebook: str, exercise: str, item: str, score: int, feedback: str) -> dict:
+    return dict(
+        student=student, notebook=notebook, exercise=exercise, item=item, score=score, max_score=1, feedback=feedback
+    )
+
+
+def zero_rows(student: str, notebook: str, reason: str) -> list[dict]:
+    """The rows of a notebook graded without its answers: each item of its exercises, score 0, ``reason`` as feedback.
+
+    The items are those a check gives for no answer (the same rows as an untouched copy).
+    """
+    rows = []
+    with _graded_mode():
+        for exercise, _, check in GRADED[notebook]:
+            report = check(None)
+            rows += [_row(student, notebook, exercise, report.label(p), 0, reason) for p in report.points]
+    return rows
+
+
+def _checked_rows(student: str, notebook: str, answers: dict, stopped: str) -> tuple[list[dict], list[str]]:
+    """The rows of the checked answers (those that scored 0 say where the notebook ``stopped``), and the
+    exercises whose check failed on the answer (scored 0 with the reason)."""
     rows, failed = [], []
-    for folder in sorted(p for p in Path(submissions).iterdir() if p.is_dir()):
-        for name in GRADED:
-            path = folder / name
-            if not path.exists():
+    with _graded_mode():
+        for exercise, var, check in GRADED[notebook]:
+            try:
+                report = check(answers.get(var))
+            except Exception as e:  # an answer the check cannot take: this exercise alone is not graded
+                failed.append(f"the check of {exercise} failed ({describe(e)})")
+                rows += [
+                    r for r in zero_rows(student, notebook, f"not graded: {failed[-1]}") if r["exercise"] == exercise
+                ]
                 continue
-            g = grade_notebook(folder.name, path, timeout)
-            rows += g.rows
-            if not g.ran:
-                failed.append(f"{folder.name}/{name}: {g.problem}")
+            for entry in report.points:
+                score = int(entry.status == "correct")
+                note = f"{entry.message}; the notebook stopped at {stopped}" if stopped and not score else entry.message
+                rows.append(_row(student, notebook, exercise, report.label(entry), score, note))
     return rows, failed
 
 
-def main(argv: Sequence[str]) -> int:
-    """``grade SUBMISSIONS_DIR --out grades.csv [--timeout S]``: exit 0 when every notebook ran, 1 otherwise."""
-    import argparse
+def grade_notebook(student: str, path: Path, timeout: float = 300) -> Graded:
+    """Grade one student's notebook: one row per checked item of its exercises (:data:`GRADED`).
 
-    parser = argparse.ArgumentParser(
-        prog="python -m photolib.workbook.exercises grade", description=__doc__.split("\n\n")[0]
+    A notebook that cannot be read (:class:`~photolib.workbook.grading_files.NotebookReadError`:
+    refused before any kernel starts) or whose answers cannot be read (its kernel died) scores 0 on
+    every item, with ``not graded: NAME: why`` as feedback; so does a notebook the grader fails to
+    run for a reason of its own. A notebook that stops part-way scores what it reached.
+    """
+    path = Path(path)
+    variables = [var for _, var, _ in GRADED[path.name]]
+    nb = None
+    try:
+        nb = read_notebook(path)
+        answers, ran, problem = collect_answers(path, variables, timeout, nb=nb)
+    except NotebookReadError as e:
+        answers, ran, problem = None, False, str(e)
+    except Exception as e:  # this notebook alone is not graded; the class goes on
+        answers, ran, problem = None, False, f"the grader could not run it ({describe(e)})"
+    if answers is None:
+        return Graded(zero_rows(student, path.name, f"not graded: {path.name}: {problem}"), False, problem, False)
+    rows, failed = _checked_rows(student, path.name, answers, problem)
+    with contextlib.suppress(Exception):
+        rows += not_allowed_rows(student, path, nb)
+    if failed:
+        return Graded(rows, False, "; ".join(([problem] if problem else []) + failed), False)
+    return Graded(rows, ran, problem)
+
+
+def _grade_listed(
+    listings: dict[Path, Listing], expected: Sequence[str], timeout: float, report: Callable[[str], None] | None
+) -> tuple[list[dict], list[str]]:
+    rows, failed = [], []
+    for folder, listing in listings.items():
+        student = folder.name
+        for name in (n for n in GRADED if n in expected):
+            if name in listing.names:
+                g = grade_notebook(student, folder / name, timeout)
+                line = f"{student}/{name}: {'did not run to the end' if g.graded else 'not graded'}: {g.problem}"
+            else:
+                line, reason = missing_notebook(student, name, listing, list(GRADED))
+                g = Graded(zero_rows(student, name, reason), False, reason, False)
+            rows += g.rows
+            if not g.ran:
+                failed.append(line)
+                if report is not None:
+                    report(line)
+    return rows, failed
+
+
+def _expected(listings: dict[Path, Listing], notebooks: Sequence[str] | None, root: str | os.PathLike) -> list[str]:
+    if notebooks is not None:
+        unknown = [n for n in notebooks if n not in GRADED]
+        if unknown:
+            like = near_miss(unknown[0], GRADED)
+            hint = f"; did you mean {like}?" if like else f" (the graded notebooks: {', '.join(GRADED)})"
+            raise InputError(f"{unknown[0]} is not a graded notebook{hint}")
+        return list(notebooks)
+    expected = expected_notebooks(listings.values(), list(GRADED))
+    if not expected:
+        raise InputError(
+            f"none of the {len(listings)} student folders in '{root}' holds a graded notebook "
+            f"(such as {next(iter(GRADED))}): is it the folder of the submissions?"
+        )
+    return expected
+
+
+def grade_folder(
+    submissions: str | Path,
+    timeout: float = 300,
+    *,
+    notebooks: Sequence[str] | None = None,
+    report: Callable[[str], None] | None = None,
+) -> tuple[list[dict], list[str]]:
+    """Grade every student's notebooks.
+
+    Parameters
+    ----------
+    submissions : path
+        One folder per student (:func:`~photolib.workbook.grading_files.student_folders`).
+    timeout : float
+        The time limit of a cell, s.
+    notebooks : sequence of str, optional
+        The notebooks each student is to hand in (names in :data:`GRADED`); default: each graded
+        notebook that some student handed in (:func:`~photolib.workbook.grading_files.expected_notebooks`).
+    report : callable, optional
+        Called with each line of ``failed`` as soon as it is known.
+
+    Returns
+    -------
+    rows : list of dict
+        The CSV rows (:data:`COLUMNS`): by student, then notebook in the order of :data:`GRADED`.
+    failed : list of str
+        One line per notebook that did not run to its end (``"bob/02_intersection_dlt.ipynb: did not
+        run to the end: ..."``), was not graded (``"...: not graded: ..."``) or was not submitted
+        (``"bob: no 03_intersection_collinearity.ipynb (found: ...)"``).
+
+    Raises
+    ------
+    InputError
+        ``submissions`` is not a folder of student folders, or none of them holds a graded notebook.
+    """
+    listings = {folder: list_folder(folder) for folder in check_submissions(submissions, list(GRADED))}
+    return _grade_listed(listings, _expected(listings, notebooks, submissions), timeout, report)
+
+
+def write_grades(path: str | os.PathLike, rows: Sequence[dict]) -> None:
+    """Write the CSV of ``rows`` (:data:`COLUMNS`, UTF-8) atomically: a temporary beside ``path``, moved into place.
+
+    Text that UTF-8 cannot hold (a folder name that is not UTF-8) is written with backslash escapes.
+    """
+    with AtomicOutputs() as outputs:
+        tmp = outputs.temporary(path)
+        with open(tmp, "w", newline="", encoding="utf-8", errors="backslashreplace") as f:
+            w = csv.DictWriter(f, fieldnames=COLUMNS)
+            w.writeheader()
+            w.writerows(rows)
+        outputs.commit()
+
+
+# --------------------------------------------------------------------------- the command
+
+
+_EPILOG = """exit status:
+  0    every expected notebook was graded and ran to its end
+  1    some notebook did not run to its end, was not graded or was not submitted
+       (each named on stderr; the CSV is written with every row)
+  2    the input cannot be used: one or two lines on stderr, nothing written
+  130  interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: nothing written, no kernel left"""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:
+        """A usage error in two lines (not the whole usage), exit status 2."""
+        self.exit(EXIT_UNUSABLE, f"{self.prog}: error: {message}\nsee: {self.prog} --help\n")
+
+
+def _timeout(text: str) -> float:
+    return positive_number(text, "value", unit="s", error=argparse.ArgumentTypeError)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser of ``grade``."""
+    parser = _Parser(
+        prog="python -m photolib.workbook.exercises grade",
+        description=__doc__.split("\n\n")[0],
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("submissions", help="one folder per student, notebooks named as the student copies")
-    parser.add_argument("--out", required=True, help="the CSV file to write")
-    parser.add_argument("--timeout", type=float, default=300, help="time limit of one cell, s (default 300)")
-    args = parser.parse_args(argv)
-    rows, failed = grade_folder(args.submissions, args.timeout)
-    with open(args.out, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    for line in failed:
-        print(f"did not run to the end: {line}", file=sys.stderr)
-    print(f"{len(rows)} rows written to {args.out}")
-    return 1 if failed else 0
+    parser.add_argument("--out", required=True, help="the CSV file to write (replaced only when complete)")
+    parser.add_argument("--timeout", type=_timeout, default=300.0, help="time limit of one cell, s (default 300)")
+    parser.add_argument(
+        "--notebooks",
+        nargs="+",
+        metavar="NAME",
+        help="the notebooks every student is to hand in (default: each graded notebook some student handed in)",
+    )
+    return parser
+
+
+def _grade_command(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    listings = {folder: list_folder(folder) for folder in check_submissions(args.submissions, list(GRADED))}
+    check_grades_output(args.out, listings)
+    expected = _expected(listings, args.notebooks, args.submissions)
+    rows, failed = _grade_listed(listings, expected, args.timeout, lambda line: print(line, file=err, flush=True))
+    write_grades(args.out, rows)
+    print(f"{len(rows)} rows written to {args.out}", file=out)
+    return EXIT_FAILED if failed else EXIT_OK
+
+
+def _boundary(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """Run the command: whatever goes wrong becomes ``error: ...`` on ``err`` and exit status 2."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return _grade_command(args, out, err)
+    except PhotolibError as e:
+        message = str(e)
+    except MemoryError:
+        message = "out of memory"
+    except OSError as e:
+        message = f"{str(e.filename) + ': ' if e.filename else ''}{e.strerror or describe(e)}"
+    except Exception as e:
+        message = f"unexpected {describe(e)}"
+    print(f"error: {one_line(message, 400)}", file=err)
+    return EXIT_UNUSABLE
+
+
+def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """``grade SUBMISSIONS_DIR --out grades.csv [--timeout S] [--notebooks NAME ...]``; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``grade`` (default ``sys.argv[2:]``).
+    stdout, stderr : file-like, optional
+        Streams (default the process's).
+
+    Returns
+    -------
+    int
+        :data:`EXIT_OK`, :data:`EXIT_FAILED`, :data:`EXIT_UNUSABLE`, or 130 / 143 when interrupted.
+    """
+    out = stdout if stdout is not None else sys.stdout
+    err = stderr if stderr is not None else sys.stderr
+    with handling_interrupts():
+        try:
+            try:
+                with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                    args = build_parser().parse_args(sys.argv[2:] if argv is None else argv)
+            except SystemExit as e:  # --help (0) or a usage error (2), already printed by argparse
+                return int(e.code) if isinstance(e.code, int) else EXIT_OK
+            return _boundary(args, out, err)
+        except KeyboardInterrupt as e:
+            status = e.status if isinstance(e, Interrupted) else 128 + signal.SIGINT
+            with contextlib.suppress(Exception):
+                print(f"interrupted ({signal.Signals(status - 128).name})", file=err, flush=True)
+            return status
