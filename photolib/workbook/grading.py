@@ -480,6 +480,11 @@ def write_grades(path: str | os.PathLike, rows: Sequence[dict]) -> None:
 # --------------------------------------------------------------------------- the command
 
 
+_DESCRIPTION = """Grade a folder of submissions without nbgrader: each student's notebooks run in a fresh kernel,
+their answer variables are checked with the pristine checks, one CSV row per checked item.
+A notebook that cannot be read or run, or that is missing, scores 0 with the reason in the
+feedback column and is named on stderr; the other notebooks are graded all the same."""
+
 _EPILOG = """exit status:
   0    every expected notebook was graded and ran to its end
   1    some notebook did not run to its end, was not graded or was not submitted
@@ -502,13 +507,17 @@ def build_parser() -> argparse.ArgumentParser:
     """The argparse parser of ``grade``."""
     parser = _Parser(
         prog="python -m photolib.workbook.exercises grade",
-        description=__doc__.split("\n\n")[0],
+        description=_DESCRIPTION,
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("submissions", help="one folder per student, notebooks named as the student copies")
+    parser.add_argument(
+        "submissions", metavar="SUBMISSIONS_DIR", help="one folder per student, notebooks named as the student copies"
+    )
     parser.add_argument("--out", required=True, help="the CSV file to write (replaced only when complete)")
-    parser.add_argument("--timeout", type=_timeout, default=300.0, help="time limit of one cell, s (default 300)")
+    parser.add_argument(
+        "--timeout", type=_timeout, default=300.0, metavar="S", help="time limit of one cell, s (default 300)"
+    )
     parser.add_argument(
         "--notebooks",
         nargs="+",
