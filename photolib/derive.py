@@ -1,4 +1,4 @@
-"""Symbolic derivation of the collinearity model and code generation (build time only).
+"""Symbolic derivation of the collinearity and lens-distortion models and code generation (build time only).
 
 SymPy writes down the collinearity equations of lecture 5,
 
@@ -11,10 +11,23 @@ to the exterior orientation (omega, phi, kappa, X0, Y0, Z0), needed by space
 resection.  After common-subexpression elimination the expressions are printed as
 plain, vectorised NumPy code into ``photolib/_generated/collinearity.py``.
 
+The lens-distortion models of :mod:`photolib.distortion` (OpenCV's normalised-image form:
+x right, y down, x = X/Z, y = Y/Z in the camera frame) are written down the same way,
+
+    Brown-Conrady  x_d = x R + 2 p1 x y + p2 (r^2 + 2 x^2),   y_d = y R + p1 (r^2 + 2 y^2) + 2 p2 x y,
+                   R = 1 + k1 r^2 + k2 r^4 + k3 r^6   (rational: R = that / (1 + k4 r^2 + k5 r^4 + k6 r^6))
+    fisheye        (x_d, y_d) = (theta_d / r) (x, y),  theta_d = theta (1 + k1 theta^2 + ... + k4 theta^8),
+                   theta = atan r
+    radial scale   (x_d, y_d) = s(r) (x, y) for a tabulated s (the calibration report's distortion curve),
+
+and differentiated with respect to the normalised coordinates (x, y) -- the 2 x 2 Jacobian of
+the Newton inverse (undistortion) and of the precision propagation -- and along a ray
+(dr_d / dr, where the model folds back).  They go into ``photolib/_generated/distortion.py``.
+
 Usage::
 
-    python -m photolib.derive --write   # regenerate the module
-    python -m photolib.derive --check   # exit 1 if the committed module is out of date
+    python -m photolib.derive --write   # regenerate both modules
+    python -m photolib.derive --check   # exit 1 if either committed module is out of date
 
 The runtime package never imports this module (nor SymPy).
 """
@@ -23,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import sympy as sp
@@ -38,9 +52,17 @@ __all__ = [
     "textbook_form_difference",
     "generate_source",
     "GENERATED_PATH",
+    "distortion_expressions",
+    "distortion_partials",
+    "radial_profile",
+    "radial_scale_partials",
+    "generate_distortion_source",
+    "DISTORTION_PATH",
+    "generated_files",
 ]
 
 GENERATED_PATH = Path(__file__).resolve().parent / "_generated" / "collinearity.py"
+DISTORTION_PATH = Path(__file__).resolve().parent / "_generated" / "distortion.py"
 
 # Ground point, perspective centre, angles, interior orientation, rotation elements.
 X, Y, Z = sp.symbols("X Y Z", real=True)
@@ -246,33 +268,218 @@ def generate_source() -> str:
     return text
 
 
+# --------------------------------------------------------------------------- lens distortion
+
+# Normalised image coordinates (OpenCV's form: x right, y down, divided by the depth), their radius,
+# the distortion coefficients, and the radial scale s(r) of a tabulated model with q = s'(r) / r.
+xn, yn = sp.symbols("x y", real=True)
+rn = sp.Symbol("r", positive=True)
+k1, k2, k3, k4, k5, k6 = sp.symbols("k1:7", real=True)
+p1, p2 = sp.symbols("p1 p2", real=True)
+s_scale, q_scale = sp.symbols("s q", real=True)
+
+#: The generated models: their coefficients, in the order of the generated functions' arguments.
+DISTORTION_COEFFICIENTS = {
+    "brown": (k1, k2, k3, p1, p2),
+    "rational": (k1, k2, k3, k4, k5, k6, p1, p2),
+    "fisheye": (k1, k2, k3, k4),
+}
+
+
+def _radial_factor(model: str, r2: sp.Expr) -> sp.Expr:
+    """The radial factor R(r^2) of the Brown-Conrady and rational models (Horner form)."""
+    num = 1 + r2 * (k1 + r2 * (k2 + r2 * k3))
+    if model == "brown":
+        return num
+    return num / (1 + r2 * (k4 + r2 * (k5 + r2 * k6)))
+
+
+def _fisheye_scale(r: sp.Expr) -> sp.Expr:
+    """theta_d / r of OpenCV's fisheye (equidistant) model, theta = atan(r)."""
+    t = sp.atan(r)
+    t2 = t**2
+    return t * (1 + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4)))) / r
+
+
+def distortion_expressions(model: str) -> tuple[sp.Expr, sp.Expr]:
+    """The distorted normalised coordinates (x_d, y_d) of a model as SymPy expressions in x, y.
+
+    Parameters
+    ----------
+    model : {"brown", "rational", "fisheye"}
+        Brown-Conrady (k1, k2, k3, p1, p2), OpenCV's rational model (k1..k6, p1, p2) or OpenCV's
+        fisheye model (k1..k4); the formulas of the OpenCV documentation (calib3d, fisheye).
+
+    Returns
+    -------
+    x_d, y_d : sympy.Expr
+        For the fisheye model in terms of x, y and the radius symbol r = sqrt(x^2 + y^2).
+    """
+    if model == "fisheye":
+        scale = _fisheye_scale(rn)
+        return xn * scale, yn * scale
+    r2 = xn**2 + yn**2
+    R = _radial_factor(model, r2)
+    return (
+        xn * R + 2 * p1 * xn * yn + p2 * (r2 + 2 * xn**2),
+        yn * R + p1 * (r2 + 2 * yn**2) + 2 * p2 * xn * yn,
+    )
+
+
+def radial_scale_partials() -> sp.Matrix:
+    """Jacobian of (x_d, y_d) = s(r) (x, y), r = sqrt(x^2 + y^2), for any radial scale function s.
+
+    Returns
+    -------
+    sympy.Matrix, shape (2, 2)
+        In terms of s = s(r) and q = s'(r) / r: ``[[s + q x^2, q x y], [q x y, s + q y^2]]``.
+    """
+    S = sp.Function("S")
+    rho = sp.sqrt(xn**2 + yn**2)
+    J = sp.Matrix([xn * S(rho), yn * S(rho)]).jacobian([xn, yn])
+    J = J.subs(rho, rn).doit()
+    return J.subs(sp.Derivative(S(rn), rn), q_scale * rn).subs(S(rn), s_scale).applyfunc(sp.expand)
+
+
+def distortion_partials(model: str) -> sp.Matrix:
+    """The 2 x 2 Jacobian d(x_d, y_d) / d(x, y) of a model (see :func:`distortion_expressions`).
+
+    The fisheye model's is written with its radial scale S = theta_d / r and Q = S'(r) / r
+    (from :func:`radial_scale_partials`), in terms of x, y and r.
+    """
+    if model == "fisheye":
+        S = _fisheye_scale(rn)
+        Q = sp.diff(S, rn) / rn
+        return radial_scale_partials().subs({s_scale: S, q_scale: Q})
+    return sp.Matrix(distortion_expressions(model)).jacobian([xn, yn])
+
+
+def radial_profile(model: str) -> tuple[sp.Expr, sp.Expr]:
+    """The distorted radius r_d(r) along a ray (tangential terms left out) and dr_d / dr.
+
+    The model folds back where dr_d / dr first reaches 0: beyond that radius two ideal points
+    share one distorted position, and the inverse is not unique.
+    """
+    rd = rn * (_fisheye_scale(rn) if model == "fisheye" else _radial_factor(model, rn**2))
+    return rd, sp.diff(rd, rn)
+
+
+_DISTORTION_HEADER = '''\
+# This file is GENERATED by photolib/derive.py from the symbolic lens-distortion models.
+# Do not edit it by hand: change photolib/derive.py and regenerate with
+#
+#     python -m photolib.derive --write
+#
+# (a test runs `python -m photolib.derive --check` and fails when this file is out of date).
+# Generated with SymPy {sympy_version}.
+"""Lens-distortion models and their Jacobians, generated by SymPy (see photolib/derive.py).
+
+All functions are plain NumPy and broadcast over their arguments: pass arrays of normalised
+image coordinates (OpenCV's form: x right, y down, x = X/Z, y = Y/Z in the camera frame,
+unitless) and scalars for the coefficients.  ``*_distort`` gives the distorted normalised
+coordinates (x_d, y_d), ``*_jacobian`` them and the partials d(x_d, y_d)/d(x, y), ``*_radial``
+the distorted radius along a ray and its derivative (tangential terms left out).  The fisheye
+functions take the radius r = sqrt(x^2 + y^2) too, which the caller keeps away from 0;
+``radial_scale_*`` take the value s of a tabulated radial scale and q = s'(r) / r.
+"""
+
+import numpy
+
+__all__ = {names!r}
+'''
+
+
+def _partials_outputs(x_d: sp.Expr, y_d: sp.Expr, J: sp.Matrix) -> dict[str, sp.Expr]:
+    out = {"xd": x_d, "yd": y_d}
+    for i, fn in enumerate(("xd", "yd")):
+        for j, var in enumerate(("x", "y")):
+            out[f"d{fn}_d{var}"] = J[i, j]
+    return out
+
+
+def _distortion_functions(printer: NumPyPrinter) -> list[tuple[str, str]]:
+    """(name, source) of every generated distortion function."""
+    functions = []
+    for model, coefs in DISTORTION_COEFFICIENTS.items():
+        args = [xn, yn, *([rn] if model == "fisheye" else []), *coefs]
+        x_d, y_d = distortion_expressions(model)
+        rd, drd = radial_profile(model)
+        radial_coefs = [c for c in coefs if c not in (p1, p2)]
+        specs = (
+            (f"{model}_distort", args, {"xd": x_d, "yd": y_d}, "distorted normalised coordinates (x_d, y_d)"),
+            (
+                f"{model}_jacobian",
+                args,
+                _partials_outputs(x_d, y_d, distortion_partials(model)),
+                "(x_d, y_d) and the partials d(x_d, y_d)/d(x, y)",
+            ),
+            (f"{model}_radial", [rn, *radial_coefs], {"rd": rd, "drd_dr": drd}, "r_d(r) along a ray and dr_d/dr"),
+        )
+        for name, a, outputs, what in specs:
+            doc = f"{model.capitalize()} model: {what}."
+            functions.append((name, _function_source(name, a, outputs, doc, printer)))
+    J = radial_scale_partials()
+    outputs = _partials_outputs(s_scale * xn, s_scale * yn, J)
+    doc = "Radial scale (x_d, y_d) = s (x, y) and its partials, given s(r) and q = s'(r)/r."
+    functions.append(
+        (
+            "radial_scale_jacobian",
+            _function_source("radial_scale_jacobian", [xn, yn, s_scale, q_scale], outputs, doc, printer),
+        )
+    )
+    return functions
+
+
+def generate_distortion_source() -> str:
+    """The full text of ``photolib/_generated/distortion.py``; deterministic for a given SymPy version."""
+    printer = _FastNumPyPrinter({"fully_qualified_modules": True, "inline": True, "allow_unknown_functions": False})
+    functions = _distortion_functions(printer)
+    text = _DISTORTION_HEADER.format(sympy_version=sp.__version__, names=[n for n, _ in functions])
+    for _, src in functions:
+        text += "\n\n" + src
+    return text
+
+
+def generated_files() -> list[tuple[Path, Callable[[], str]]]:
+    """The generated modules and the functions that write their text (read at call time, so a test can swap a path)."""
+    return [(GENERATED_PATH, generate_source), (DISTORTION_PATH, generate_distortion_source)]
+
+
+def _rel(path: Path) -> str:
+    """``photolib/_generated/NAME.py`` (the path as the messages give it)."""
+    return f"photolib/_generated/{path.name}"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``--write`` regenerates, ``--check`` verifies the committed file."""
+    """Command line: ``--write`` regenerates, ``--check`` verifies the committed files."""
     parser = argparse.ArgumentParser(prog="python -m photolib.derive", description=__doc__.split("\n")[0])
     group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--write", action="store_true", help="regenerate photolib/_generated/collinearity.py")
     group.add_argument(
-        "--check", action="store_true", help="exit with status 1 if the committed file differs from a fresh generation"
+        "--write",
+        action="store_true",
+        help="regenerate photolib/_generated/collinearity.py and photolib/_generated/distortion.py",
     )
-    group.add_argument("--print", action="store_true", help="print the generated source to stdout")
+    group.add_argument(
+        "--check", action="store_true", help="exit with status 1 if a committed file differs from a fresh generation"
+    )
+    group.add_argument("--print", action="store_true", help="print the generated sources to stdout")
     args = parser.parse_args(argv)
-    source = generate_source()
+    sources = [(path, make()) for path, make in generated_files()]
     if args.print:
-        sys.stdout.write(source)
+        sys.stdout.write("\n".join(source for _, source in sources))
         return 0
     if args.write:
-        GENERATED_PATH.parent.mkdir(parents=True, exist_ok=True)
-        GENERATED_PATH.write_text(source, encoding="utf-8")
-        print(f"wrote {GENERATED_PATH.name} ({len(source.splitlines())} lines)")
+        for path, source in sources:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(source, encoding="utf-8")
+            print(f"wrote {path.name} ({len(source.splitlines())} lines)")
         return 0
-    current = GENERATED_PATH.read_text(encoding="utf-8") if GENERATED_PATH.exists() else ""
-    if current != source:
-        print(
-            "photolib/_generated/collinearity.py is out of date: run  python -m photolib.derive --write",
-            file=sys.stderr,
-        )
+    stale = [path for path, source in sources if (path.read_text(encoding="utf-8") if path.exists() else "") != source]
+    for path in stale:
+        print(f"{_rel(path)} is out of date: run  python -m photolib.derive --write", file=sys.stderr)
+    if stale:
         return 1
-    print("photolib/_generated/collinearity.py is up to date")
+    print(", ".join(_rel(path) for path, _ in sources) + " are up to date")
     return 0
 
 

@@ -8,6 +8,7 @@ from reference import project, rotation_closed_form
 
 from photolib import derive
 from photolib._generated import collinearity as gen
+from photolib._generated import distortion as gen_distortion
 from photolib.collinearity import eop_jacobian, ground_jacobian
 from photolib.orientation import Camera, Photo
 
@@ -21,6 +22,64 @@ def test_check_detects_a_hand_edit(tmp_path, monkeypatch):
     edited.write_text(derive.GENERATED_PATH.read_text().replace("return x, y", "return y, x", 1))
     monkeypatch.setattr(derive, "GENERATED_PATH", edited)
     assert derive.main(["--check"]) == 1
+
+
+def test_check_detects_a_stale_distortion_file(tmp_path, monkeypatch, capsys):
+    edited = tmp_path / "distortion.py"
+    edited.write_text(derive.DISTORTION_PATH.read_text().replace("return xd, yd", "return yd, xd", 1))
+    monkeypatch.setattr(derive, "DISTORTION_PATH", edited)
+    assert derive.main(["--check"]) == 1
+    assert "photolib/_generated/distortion.py is out of date" in capsys.readouterr().err
+    edited.unlink()  # a missing file is stale too
+    assert derive.main(["--check"]) == 1
+
+
+def test_write_regenerates_both_files(tmp_path, monkeypatch):
+    monkeypatch.setattr(derive, "GENERATED_PATH", tmp_path / "collinearity.py")
+    monkeypatch.setattr(derive, "DISTORTION_PATH", tmp_path / "distortion.py")
+    assert derive.main(["--write"]) == 0
+    assert (tmp_path / "distortion.py").read_text() == derive.DISTORTION_PATH.read_text()
+    assert derive.main(["--check"]) == 0
+
+
+def test_distortion_generation_is_deterministic_and_marked():
+    a, b = derive.generate_distortion_source(), derive.generate_distortion_source()
+    assert a == b
+    header = derive.GENERATED_PATH.read_text().splitlines()[1:7]
+    assert a.splitlines()[1:7] == header  # the same header as the collinearity file
+    assert "GENERATED" in a.splitlines()[0] and "**(-" not in a
+
+
+def test_radial_scale_partials_are_the_textbook_form():
+    x, y, s, q = derive.xn, derive.yn, derive.s_scale, derive.q_scale
+    expected = sp.Matrix([[s + q * x**2, q * x * y], [q * x * y, s + q * y**2]])
+    assert (derive.radial_scale_partials() - expected).applyfunc(sp.simplify) == sp.zeros(2, 2)
+
+
+@pytest.mark.parametrize("model", ["brown", "rational", "fisheye"])
+def test_generated_distortion_equals_the_symbolic_model(model):
+    rng = np.random.default_rng(3)
+    coefs = derive.DISTORTION_COEFFICIENTS[model]
+    values = rng.uniform(-0.1, 0.1, len(coefs))
+    x, y = rng.uniform(-1, 1, 200), rng.uniform(-1, 1, 200)
+    r = np.hypot(x, y)
+    args = [derive.xn, derive.yn, *([derive.rn] if model == "fisheye" else []), *coefs]
+    inputs = [x, y, *([r] if model == "fisheye" else []), *values]
+    J = derive.distortion_partials(model)
+    if model == "fisheye":  # J as SymPy derives it from x_d(x, y) directly, r = sqrt(x^2 + y^2)
+        direct = sp.Matrix(derive.distortion_expressions(model)).subs(derive.rn, sp.sqrt(derive.xn**2 + derive.yn**2))
+        diff = direct.jacobian([derive.xn, derive.yn]).subs(sp.sqrt(derive.xn**2 + derive.yn**2), derive.rn) - J
+        assert np.abs(np.array(sp.lambdify(args, diff)(*inputs), dtype=float)).max() < 1e-13
+    ref = sp.lambdify(args, [*derive.distortion_expressions(model), *J])(*inputs)
+    got = getattr(gen_distortion, f"{model}_jacobian")(*inputs)
+    for a, b in zip(got, ref):
+        assert np.allclose(a, b, rtol=1e-13, atol=1e-14)
+
+
+def test_lens_modules_do_not_import_sympy():
+    code = "import sys, photolib.lenses; print('sympy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
 
 
 def test_generation_is_deterministic_and_marked():
