@@ -16,6 +16,7 @@ __all__ = [
     "ZeroParallaxError",
     "SingularSystemError",
     "ConvergenceError",
+    "DistortionFoldError",
     "DemError",
     "OutsideDemError",
     "DemFileNotFoundError",
@@ -63,6 +64,14 @@ class SingularSystemError(GeometryError):
 
 class ConvergenceError(PhotolibError):
     """An iteration did not converge within its iteration limit (or oscillates)."""
+
+
+class DistortionFoldError(ConvergenceError, GeometryError):
+    """A distorted image point lies beyond the radius where the lens-distortion model folds back.
+
+    Beyond that radius (where the distorted radius stops growing with the ideal one) a point has no
+    unique undistorted position, so the inverse (undistortion) cannot converge to the right one.
+    """
 
 
 class DemError(PhotolibError):
