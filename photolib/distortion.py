@@ -115,7 +115,8 @@ class UndistortResult:
     iterations : ndarray of int
         Newton steps taken per point (0 where the distorted position was already ideal).
     residual_px : ndarray
-        Largest of |distort(x, y) - (x_d, y_d)| in x and y at the end, in pixels (f / pixel size).
+        Largest of |distort(x, y) - (x_d, y_d)| in x and y at the last evaluation, in pixels (f / pixel
+        size); a converged point then takes one more Newton step, so this bounds its final residual.
     status : ndarray of int
         0 converged, 1 beyond the fold (no unique inverse), 2 not converged (see :data:`STATUS`).
     """
@@ -467,18 +468,20 @@ class LensModel(ABC):
             ex, ey = fx - xd[active], fy - yd[active]
             err = np.maximum(np.abs(ex), np.abs(ey))
             res[active] = err
-            keep = ~(err <= tol)
-            status[active[~keep]] = _CONVERGED
             det = a * d - b * c
-            folded = keep & ~(det > 0)
-            status[active[folded]] = _FOLDED
-            keep &= ~folded
+            ok = det > 0  # NaN and a singular or folded Jacobian are not
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xn = xa - (d * ex - b * ey) / det
+                yn = ya - (a * ey - c * ex) / det
+            done = err <= tol
+            polish = done & ok  # a last step from the converged point: exact to rounding (quadratic convergence)
+            x[active[polish]], y[active[polish]] = xn[polish], yn[polish]
+            status[active[done]] = _CONVERGED
+            status[active[~done & ~ok]] = _FOLDED
+            keep = ~done & ok
             if k == max_iter or not keep.any():
                 break
-            active, xa, ya = active[keep], xa[keep], ya[keep]
-            ex, ey, a, b, c, d, det = (v[keep] for v in (ex, ey, a, b, c, d, det))
-            xn = xa - (d * ex - b * ey) / det
-            yn = ya - (a * ey - c * ex) / det
+            active, xa, ya, xn, yn = active[keep], xa[keep], ya[keep], xn[keep], yn[keep]
             if math.isfinite(r_lim):  # a step beyond the fold goes halfway to it instead
                 rn = np.hypot(xn, yn)
                 over = rn > r_lim
