@@ -134,7 +134,7 @@ def from_opensfm(
         Size of the images, pixels.
     pixel_size : float, optional
         Pixel side, mm.  Without it, lengths are in units of the larger image side (then f =
-        focal, x0 = c_x, y0 = -c_y "mm"); see :func:`~photolib.distortion.camera_from_matrix`.
+        focal, x0 = c_x, y0 = -c_y "mm"); see :func:`~photolib.camera_matrix.camera_from_matrix`.
     name : str
         The camera's name.
 

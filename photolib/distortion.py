@@ -68,6 +68,7 @@ import numpy.typing as npt
 
 from ._blocks import block_map, block_starts
 from ._checks import errors_mode, finite_number, instance_of, positive_int, positive_number
+from .camera_matrix import camera_from_matrix, opencv_vector
 from .errors import ConvergenceError, DistortionFoldError, InputError
 from .orientation import Camera
 from .sensor import Sensor
@@ -79,8 +80,6 @@ __all__ = [
     "STATUS",
     "BLOCK",
     "fold_radius",
-    "camera_from_matrix",
-    "opencv_vector",
 ]
 
 #: Points per block of the vectorised evaluations (the temporaries of a block stay in cache).
@@ -186,77 +185,6 @@ def fold_radius(profile: Callable[[np.ndarray], tuple], *, samples: int = 8193) 
         else:
             lo = mid
     return lo, float(profile(np.array([lo]))[0][0])
-
-
-def camera_from_matrix(
-    K: npt.ArrayLike, width_px: int, height_px: int, *, pixel_size: float | None = None, name: str = "camera"
-) -> tuple[Camera, Sensor]:
-    """The ideal camera and the pixel grid of an OpenCV camera matrix.
-
-    Parameters
-    ----------
-    K : array_like, shape (3, 3)
-        ``[[f_px, 0, c_x], [0, f_px, c_y], [0, 0, 1]]``: focal length and principal point in
-        pixels, OpenCV's pixel coordinates (pixel centres at whole numbers, c_y downwards). Square
-        pixels and no skew: f_x must equal f_y (to 1e-12).
-    width_px, height_px : int
-        Image size, pixels.
-    pixel_size : float, optional
-        Pixel side, mm.  Without it, lengths are in units of the image's larger side (OpenSfM's
-        and orthority's normalised convention: pixel_size = 1 / max(W, H)); the geometry only
-        depends on ratios such as x / f, so any consistent unit gives the same rays.
-    name : str
-        Camera name for messages.
-
-    Returns
-    -------
-    camera : Camera
-        x0 = (c_x - (W - 1)/2) p, y0 = ((H - 1)/2 - c_y) p, f = f_px p, mm.
-    sensor : Sensor
-        The nominal pixel grid.
-
-    Examples
-    --------
-    >>> cam, sensor = camera_from_matrix([[1000, 0, 300.5], [0, 1000, 199.5], [0, 0, 1]], 600, 400, pixel_size=0.005)
-    >>> cam
-    Camera(x0=0.005, y0=0.0, f=5.0, name='camera')
-    """
-    W = positive_int(width_px, "width_px", unit="pixels")
-    H = positive_int(height_px, "height_px", unit="pixels")
-    try:
-        K = np.asarray(K, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("camera matrix K must be a numeric 3 x 3 array") from None
-    if K.shape != (3, 3) or not np.isfinite(K).all():
-        raise InputError(f"camera matrix K must be a finite 3 x 3 array, got shape {K.shape}")
-    fx, fy, skew = K[0, 0], K[1, 1], K[0, 1]
-    if not (fx > 0 and abs(fy - fx) <= 1e-12 * fx and skew == 0 and np.array_equal(K[2], [0, 0, 1]) and K[1, 0] == 0):
-        raise InputError(
-            f"camera matrix K must be [[f, 0, c_x], [0, f, c_y], [0, 0, 1]] with one f > 0 (square pixels, no "
-            f"skew); got f_x = {fx}, f_y = {fy}, skew = {skew}"
-        )
-    p = 1.0 / max(W, H) if pixel_size is None else positive_number(pixel_size, "pixel_size", unit="mm")
-    camera = Camera(((K[0, 2] - (W - 1) / 2) * p), (((H - 1) / 2 - K[1, 2]) * p), fx * p, name=name)
-    return camera, Sensor(W, H, p, name=name)
-
-
-def opencv_vector(dist: npt.ArrayLike, sizes: tuple[int, ...], what: str) -> np.ndarray:
-    """OpenCV's distortion vector as a flat float array of one of ``sizes``, finite, or raise InputError.
-
-    >>> opencv_vector([0.1, 0.0, 0.0], (4, 5), "Brown-Conrady")
-    Traceback (most recent call last):
-    ...
-    photolib.errors.InputError: distortion vector Brown-Conrady must have 4 or 5 values, got 3
-    """
-    try:
-        d = np.asarray(dist, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise InputError(f"distortion vector {what} must be numeric") from None
-    if d.size not in sizes:
-        raise InputError(f"distortion vector {what} must have {' or '.join(map(str, sizes))} values, got {d.size}")
-    if not np.isfinite(d).all():
-        raise InputError(f"distortion vector {what} contains NaN or infinite values: {d.tolist()}")
-    return d
 
 
 def _as_float_array(value: npt.ArrayLike, name: str) -> np.ndarray:
@@ -368,6 +296,13 @@ class LensModel(ABC):
         -------
         x_d, y_d : ndarray or float
             Distorted normalised coordinates, float64, the broadcast shape.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> lens.distort([0.0, 0.3], [0.0, 0.4])          # r^2 = 0.25: scaled by 1 - 0.2 * 0.25
+        (array([0.   , 0.285]), array([0.  , 0.38]))
         """
         x, y = np.broadcast_arrays(_as_float_array(x, "x"), _as_float_array(y, "y"))
         xd, yd = self._blocks(self.distort_arrays, x, y, 2)
@@ -387,6 +322,14 @@ class LensModel(ABC):
             The broadcast shape (...).
         J : ndarray, shape (..., 2, 2)
             ``J[..., 0, 1]`` = dx_d/dy; unitless.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> np.round(lens.jacobian(0.3, 0.4)[2], 6)
+        array([[ 0.914, -0.048],
+               [-0.048,  0.886]])
         """
         x, y = np.broadcast_arrays(_as_float_array(x, "x"), _as_float_array(y, "y"))
         out = self._blocks(self.distort_with_partials, x, y, 6)
@@ -404,6 +347,13 @@ class LensModel(ABC):
         -------
         x, y : ndarray or float
             Ideal normalised coordinates; NaN where a point failed and ``errors="flag"``.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> [round(v, 12) for v in lens.undistort(0.285, 0.38)]
+        [0.3, 0.4]
         """
         res = self.undistort_points(x_d, y_d, tol_px=tol_px, max_iter=max_iter, errors=errors)
         return _out(res.x), _out(res.y)
@@ -436,6 +386,14 @@ class LensModel(ABC):
             iterate reached the fold): it has no unique ideal position.
         ConvergenceError
             A point did not converge in ``max_iter`` steps.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> res = lens.undistort_points([0.285, 0.9], [0.38, 0.0], errors="flag")  # 0.9: beyond r_d(fold) = 0.861
+        >>> res.status, res.x
+        (array([0, 1], dtype=int8), array([0.3, nan]))
         """
         errors_mode(errors)
         tol = positive_number(tol_px, "tol_px", unit="px")
@@ -586,6 +544,13 @@ class LensModel(ABC):
         -------
         x, y : ndarray or float
             Ideal photo coordinates, mm: where the distortion-free :attr:`camera` images the ray.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> [round(v, 9) for v in lens.pixel_to_photo(779.5, 784.5)]    # measured pixel -> ideal mm
+        [3.0, -4.0]
         """
         xd, yd = self.pixel_to_normalised(row, col)
         res = self.undistort_points(xd, yd, tol_px=tol_px, errors=errors)
@@ -604,6 +569,13 @@ class LensModel(ABC):
         row, col : ndarray or float
             Fractional pixel positions, px; NaN beyond :attr:`fold_radius`, where the model would
             fold the point back into the frame.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+        >>> [round(v, 9) for v in lens.photo_to_pixel(3.0, -4.0)]      # 5 mm from the principal point
+        [779.5, 784.5]
         """
         x, y = np.broadcast_arrays(_as_float_array(x, "x"), _as_float_array(y, "y"))
         row, col = self._blocks(self._photo_to_pixel_block, x, y, 2)
@@ -716,16 +688,23 @@ class LensModel(ABC):
         Parameters
         ----------
         K : array_like, shape (3, 3)
-            Camera matrix, pixels (see :func:`camera_from_matrix`).
+            Camera matrix, pixels (see :func:`~photolib.camera_matrix.camera_from_matrix`).
         dist : array_like
             Distortion vector in OpenCV's order; a shorter one (of a length in :attr:`OPENCV_SIZES`)
             leaves the trailing coefficients 0.
         width_px, height_px : int
             Image size, pixels.
         pixel_size : float, optional
-            Pixel side, mm (see :func:`camera_from_matrix`).
+            Pixel side, mm (see :func:`~photolib.camera_matrix.camera_from_matrix`).
         name : str
             Camera name.
+
+        Examples
+        --------
+        >>> from photolib.brown import BrownConrady
+        >>> K = [[1000.0, 0, 499.5], [0, 1000.0, 399.5], [0, 0, 1]]
+        >>> BrownConrady.from_opencv(K, [-0.2, 0.05, 0, 0], 1000, 800, pixel_size=0.01).coefficients
+        {'k1': -0.2, 'k2': 0.05, 'p1': 0.0, 'p2': 0.0, 'k3': 0.0}
         """
         if not cls.OPENCV_ORDER:
             raise InputError(f"a {cls.kind.value} lens model has no OpenCV form")

@@ -10,7 +10,8 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from photolib.brown import BrownConrady, Perspective, from_opensfm, to_opensfm
-from photolib.distortion import STATUS, LensKind, camera_from_matrix, fold_radius
+from photolib.camera_matrix import camera_from_matrix
+from photolib.distortion import STATUS, LensKind, fold_radius
 from photolib.errors import ConvergenceError, DistortionFoldError, InputError, ProjectFileError
 from photolib.fisheye import FisheyeModel
 from photolib.lenses import LENS_MODELS, lens_model, lens_model_from_dict
