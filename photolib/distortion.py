@@ -28,9 +28,12 @@ coefficients, and offers
   blocks; a point beyond the radius where the model folds back (:attr:`~LensModel.fold_radius`)
   raises :class:`~photolib.errors.DistortionFoldError`;
 * :meth:`~LensModel.pixel_to_photo` and :meth:`~LensModel.photo_to_pixel`: measured pixels <-> ideal
-  photo coordinates in mm, the same calls as :class:`~photolib.sensor.Sensor` has, so that a method
-  written for a sensor can take a lens model instead (the collinearity equations then use
-  :attr:`~LensModel.camera`).
+  photo coordinates in mm, the same calls as :class:`~photolib.sensor.Sensor` has
+  (:class:`PixelGeometry`), so that a method written for a sensor can take a lens model instead (the
+  collinearity equations then use :attr:`~LensModel.camera`).
+
+OpenCV's camera matrix and distortion vector convert with :meth:`LensModel.from_opencv` and
+:meth:`LensModel.to_opencv` (:mod:`photolib.camera_matrix`).
 
 The models: :class:`photolib.brown.BrownConrady` (and OpenSfM's ``"perspective"`` form,
 :class:`photolib.brown.Perspective`), :class:`photolib.rational.RationalModel`,
@@ -61,7 +64,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import ClassVar
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -76,6 +79,7 @@ from .sensor import Sensor
 __all__ = [
     "LensKind",
     "LensModel",
+    "PixelGeometry",
     "UndistortResult",
     "STATUS",
     "BLOCK",
@@ -101,6 +105,49 @@ class LensKind(str, Enum):
     RATIONAL = "rational"
     FISHEYE = "fisheye"
     RADIAL_TABLE = "radial_table"
+
+
+@runtime_checkable
+class PixelGeometry(Protocol):
+    """What a method needs of a camera's pixels: a :class:`~photolib.sensor.Sensor` or a :class:`LensModel`.
+
+    Both map fractional pixel positions (row, col) to the photo coordinates (mm) of the collinearity
+    equations and back -- a sensor affinely (distortion-free), a lens model through its distortion, so
+    that its photo coordinates are the ideal ones of its :attr:`LensModel.camera` -- and know the
+    image's size.  A method typed with this protocol takes either.
+
+    Examples
+    --------
+    >>> isinstance(Sensor(400, 300, 0.5), PixelGeometry)
+    True
+    """
+
+    width_px: int
+    height_px: int
+    pixel_size: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(height_px, width_px)."""
+
+    @property
+    def corners(self) -> np.ndarray:
+        """Photo coordinates of the image's four outer corners, mm, shape (4, 2)."""
+
+    def pixel_to_photo(self, row: npt.ArrayLike, col: npt.ArrayLike) -> tuple:
+        """Photo coordinates (mm) of fractional pixel positions."""
+
+    def photo_to_pixel(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple:
+        """Fractional pixel positions (row, col) of photo coordinates (mm)."""
+
+    def edge_pixels(self, spacing: float = 16.0) -> np.ndarray:
+        """Points along the image's outer edge, (row, col), px."""
+
+    def inside(self, row: npt.ArrayLike, col: npt.ArrayLike) -> np.ndarray:
+        """True where a fractional pixel position lies inside the image area."""
+
+    def check_image(self, image: npt.ArrayLike, *, what: str = "the image") -> None:
+        """Raise ImageSizeError unless ``image`` has this size."""
 
 
 @dataclass(frozen=True)

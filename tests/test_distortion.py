@@ -11,7 +11,7 @@ from scipy.interpolate import CubicSpline
 
 from photolib.brown import BrownConrady, Perspective, from_opensfm, to_opensfm
 from photolib.camera_matrix import camera_from_matrix
-from photolib.distortion import STATUS, LensKind, fold_radius
+from photolib.distortion import STATUS, LensKind, PixelGeometry, fold_radius
 from photolib.errors import ConvergenceError, DistortionFoldError, InputError, ProjectFileError
 from photolib.fisheye import FisheyeModel
 from photolib.lenses import LENS_MODELS, lens_model, lens_model_from_dict
@@ -411,3 +411,11 @@ def test_registry_and_files(odm):
 def test_camera_from_matrix_default_unit():
     cam, sensor = camera_from_matrix([[911.7, 0, 683.5], [0, 911.7, 455.5], [0, 0, 1]], W, H)
     assert sensor.pixel_size == 1 / W and cam.f == pytest.approx(911.7 / W) and cam.x0 == cam.y0 == 0
+
+
+def test_sensor_and_lens_models_share_the_pixel_geometry(odm):
+    models = [odm, odm.sensor, *(m[0] for m in random_models(1).values())]
+    assert all(isinstance(m, PixelGeometry) for m in models)
+    assert odm.shape == odm.sensor.shape and odm.corners.shape == (4, 2)
+    # the ideal corners lie further out than the sensor's (barrel distortion pulled them in)
+    assert np.all(np.abs(odm.corners) > np.abs(odm.sensor.corners))
