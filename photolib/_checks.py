@@ -5,8 +5,17 @@ came from (``what``: a photo, a camera, a project-file entry, ...), and returns 
 raises ``error`` (:class:`~photolib.errors.InputError` unless told otherwise) with a message that
 says which value was wrong, what was expected and what was given.
 
+Numeric text (``"2.5"``) is a number by default: the command line's arguments arrive as text.
+The objects of the orientation (:class:`~photolib.orientation.Camera`,
+:class:`~photolib.orientation.Photo`, :class:`~photolib.sensor.Sensor`) pass ``text=False``: a
+string there is a value read from a file and never converted, and is refused.
+
 >>> finite_number("2.5", "f", what="camera 'cam'")
 2.5
+>>> finite_number("152", "f", what="camera 'cam'", unit="mm", text=False)
+Traceback (most recent call last):
+...
+photolib.errors.InputError: camera 'cam': f must be a finite number (mm), got the text '152': pass a number (convert text when it is read, e.g. float(text))
 >>> positive_number(0, "tol", unit="m")
 Traceback (most recent call last):
 ...
@@ -55,9 +64,26 @@ T = TypeVar("T")
 USER_DEFINED = 32767
 
 
+def _plain(value: object) -> object:
+    """NumPy scalars and arrays (also inside a tuple or list) as Python numbers and lists, for messages."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (tuple, list)) and any(isinstance(v, (np.generic, np.ndarray)) for v in value):
+        return type(value)(_plain(v) for v in value)
+    return value
+
+
 def shorten(value: object, limit: int = 60) -> str:
-    """``repr(value)``, cut to ``limit`` characters with an ellipsis so that messages stay short."""
-    text = repr(value)
+    """``repr(value)``, cut to ``limit`` characters with an ellipsis so that messages stay short.
+
+    NumPy numbers are shown as plain numbers (``1.5``, not ``np.float64(1.5)``).
+
+    >>> shorten((np.float64(1.5), np.int32(2))), shorten("x" * 100, 10)
+    ('(1.5, 2)', "'xxxxxx...")
+    """
+    text = repr(_plain(value))
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -65,9 +91,16 @@ def _prefix(what: str | None) -> str:
     return f"{what}: " if what else ""
 
 
-def _as_float(value: object, name: str, what: str | None, error: type[Exception], need: str) -> float:
+def _as_float(
+    value: object, name: str, what: str | None, error: type[Exception], need: str, text: bool = True
+) -> float:
     if isinstance(value, bool):
         raise error(f"{_prefix(what)}{name} must be {need}, got {value!r}")
+    if not text and isinstance(value, (str, bytes)):
+        raise error(
+            f"{_prefix(what)}{name} must be {need}, got the text {shorten(value)}: pass a number "
+            "(convert text when it is read, e.g. float(text))"
+        )
     try:
         return float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError, OverflowError):
@@ -75,11 +108,20 @@ def _as_float(value: object, name: str, what: str | None, error: type[Exception]
 
 
 def finite_number(
-    value: object, name: str, *, what: str | None = None, unit: str | None = None, error: type[Exception] = InputError
+    value: object,
+    name: str,
+    *,
+    what: str | None = None,
+    unit: str | None = None,
+    error: type[Exception] = InputError,
+    text: bool = True,
 ) -> float:
-    """Return ``value`` as a finite float, or raise ``error`` naming ``name`` (and ``what``, ``unit``)."""
+    """Return ``value`` as a finite float, or raise ``error`` naming ``name`` (and ``what``, ``unit``).
+
+    With ``text=False`` a string is refused (module docstring: where text is no number).
+    """
     need = "a finite number" + (f" ({unit})" if unit else "")
-    v = _as_float(value, name, what, error, need)
+    v = _as_float(value, name, what, error, need, text)
     if not math.isfinite(v):
         raise error(f"{_prefix(what)}{name} must be {need}, got {v}")
     return v
@@ -93,23 +135,36 @@ def positive_number(
     unit: str | None = None,
     allow_zero: bool = False,
     error: type[Exception] = InputError,
+    text: bool = True,
 ) -> float:
-    """Return ``value`` as a finite float > 0 (>= 0 with ``allow_zero``), or raise ``error``."""
+    """Return ``value`` as a finite float > 0 (>= 0 with ``allow_zero``), or raise ``error``.
+
+    With ``text=False`` a string is refused.
+    """
     need = ("a non-negative" if allow_zero else "a positive") + " finite number" + (f" ({unit})" if unit else "")
-    v = _as_float(value, name, what, error, need)
+    v = _as_float(value, name, what, error, need, text)
     if not (math.isfinite(v) and (v >= 0 if allow_zero else v > 0)):
-        raise error(f"{_prefix(what)}{name} must be {need}, got {value!r}")
+        raise error(f"{_prefix(what)}{name} must be {need}, got {shorten(value)}")
     return v
 
 
 def positive_int(
-    value: object, name: str, *, what: str | None = None, unit: str | None = None, error: type[Exception] = InputError
+    value: object,
+    name: str,
+    *,
+    what: str | None = None,
+    unit: str | None = None,
+    error: type[Exception] = InputError,
+    text: bool = True,
 ) -> int:
-    """Return ``value`` as an int >= 1 (a float must be whole), or raise ``error``."""
+    """Return ``value`` as an int >= 1 (a float must be whole), or raise ``error``.
+
+    With ``text=False`` a string is refused.
+    """
     need = "a positive whole number" + (f" of {unit}" if unit else "")
-    v = _as_float(value, name, what, error, need)
+    v = _as_float(value, name, what, error, need, text)
     if not (math.isfinite(v) and v == int(v) and v >= 1):
-        raise error(f"{_prefix(what)}{name} must be {need}, got {value!r}")
+        raise error(f"{_prefix(what)}{name} must be {need}, got {shorten(value)}")
     return int(v)
 
 
@@ -138,18 +193,25 @@ def epsg_code(value: object, name: str = "epsg", *, error: type[Exception] = Inp
 
 
 def number(
-    value: object, name: str, *, what: str | None = None, unit: str | None = None, error: type[Exception] = InputError
+    value: object,
+    name: str,
+    *,
+    what: str | None = None,
+    unit: str | None = None,
+    error: type[Exception] = InputError,
+    text: bool = True,
 ) -> float:
     """Return ``value`` as a float (NaN and infinity included), or raise ``error`` if it is not a number.
 
-    The first stage of a check whose range test has a message of its own.
+    The first stage of a check whose range test has a message of its own. With ``text=False`` a
+    string is refused.
 
     >>> number("a", "pixel_size", unit="mm")
     Traceback (most recent call last):
     ...
     photolib.errors.InputError: pixel_size must be a number (mm), got 'a'
     """
-    return _as_float(value, name, what, error, "a number" + (f" ({unit})" if unit else ""))
+    return _as_float(value, name, what, error, "a number" + (f" ({unit})" if unit else ""), text)
 
 
 def json_number(value: object, where: str, *, error: type[Exception] = InputError) -> float:
@@ -209,17 +271,19 @@ def coordinates(
     >>> coordinates([[0.0, 0.0, 0.0]], 2, "image coordinates", rows=True)
     Traceback (most recent call last):
     ...
-    photolib.errors.InputError: image coordinates must have shape (N, 2), got (1, 3)
+    photolib.errors.InputError: image coordinates must have shape (N, 2) or (2,) for one point, got (1, 3)
     """
     shape = f"(N, {width})" if rows else f"(..., {width})"
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise error(f"{name} must be numeric, shape {shape}") from None
+    given = arr.shape
     if rows and arr.ndim == 1:
         arr = arr[None]
     if (arr.ndim != 2 if rows else arr.ndim == 0) or arr.shape[-1] != width:
-        raise error(f"{name} must have shape {shape}, got {arr.shape}")
+        single = f" or ({width},) for one point" if rows else ""
+        raise error(f"{name} must have shape {shape}{single}, got {given}")
     finite = np.isfinite(arr).all(axis=-1)
     if not finite.all():
         bad = int(np.count_nonzero(~finite))
