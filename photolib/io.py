@@ -35,12 +35,15 @@ Plausibility of ``"angles": "rad"`` (degrees written into a file that says radia
   :class:`~photolib.errors.PlausibilityWarning`: the file is read as it says, but a tilt that
   large is unusual for an aerial photo and is what degrees such as 2 or 3 look like in radians.
   kappa may be anything up to a full turn.
+
+A camera's focal length below 1 mm (:data:`photolib.plausibility.MIN_FOCAL_MM`) gives a
+:class:`~photolib.errors.PlausibilityWarning` too: it looks like metres (``"f": 0.152`` for 152 mm).
+These rules live in :mod:`photolib.plausibility`, shared with the library and the command line.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 import stat
 import warnings
@@ -48,6 +51,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import plausibility
 from ._checks import json_number, json_text, shorten
 from .errors import InputError, PlausibilityWarning, ProjectFileError
 from .orientation import Camera, Photo
@@ -70,11 +74,13 @@ EO_KEYS = ("omega", "phi", "kappa", "X0", "Y0", "Z0")
 #: The largest project file :func:`load_project` reads, bytes (1 GiB); a larger one is refused unread.
 MAX_PROJECT_BYTES = 1 << 30
 
-#: In a file with ``"angles": "rad"``, an angle with a larger magnitude (rad) is refused as degrees.
-RAD_ANGLE_LIMIT = 2 * math.pi
+#: In a file with ``"angles": "rad"``, an angle with a larger magnitude (rad) is refused as degrees
+#: (:data:`photolib.plausibility.RAD_ANGLE_LIMIT`).
+RAD_ANGLE_LIMIT = plausibility.RAD_ANGLE_LIMIT
 
-#: In a file with ``"angles": "rad"``, omega or phi with a larger magnitude (rad) gives a PlausibilityWarning.
-RAD_TILT_LIMIT = 0.5
+#: In a file with ``"angles": "rad"``, omega or phi with a larger magnitude (rad) gives a PlausibilityWarning
+#: (:data:`photolib.plausibility.RAD_TILT_LIMIT`).
+RAD_TILT_LIMIT = plausibility.RAD_TILT_LIMIT
 
 #: Integers with more digits than this are read as floats (infinity beyond float range), not as Python ints.
 _INT_DIGITS = 400
@@ -242,7 +248,9 @@ def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str,
         vals = _fields(c, ("x0", "y0", "f"), where, "(mm)")
         if vals["f"] <= 0:
             raise ProjectFileError(f"{where}.f: the focal length must be positive (mm), got {shorten(c['f'])}")
-        cameras[cid] = Camera(name=cid, **vals)
+        with plausibility.collect_notes():  # the camera's own note is dropped: the file's names the entry
+            cameras[cid] = Camera(name=cid, **vals)
+        plausibility.focal_length(vals["f"], what=where)  # into the notes of _parse
         if "sensor" in c:
             try:
                 sensors[cid] = sensor_from_dict(c["sensor"], name=cid, where=f"{where}.sensor")
@@ -253,26 +261,19 @@ def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str,
     return cameras, sensors, sensor_errors
 
 
-def _plausible_angles(vals: dict[str, float], where: str, angle_unit: str, notes: list[str]) -> None:
-    """The plausibility rule for ``"angles": "rad"`` (module docstring): refuse > 2 pi, note a large tilt."""
+def _plausible_angles(vals: dict[str, float], where: str, angle_unit: str) -> None:
+    """The plausibility rule for ``"angles": "rad"`` (module docstring, :func:`photolib.plausibility.radian_angles`):
+    refuse > 2 pi, note a large tilt."""
     if angle_unit != "rad":
         return
-    for key in ("omega", "phi", "kappa"):
-        if abs(vals[key]) > RAD_ANGLE_LIMIT:
-            raise ProjectFileError(
-                f"{where}.{key}: {vals[key]:g} is more than a full turn (2 pi) in radians, as the file says "
-                'the angles are ("units": {"angles": "rad"}); if they are degrees, set "angles": "deg"'
-            )
-    tilted = [
-        f"{key} = {vals[key]:g} rad ({math.degrees(vals[key]):.0f} deg)"
-        for key in ("omega", "phi")
-        if abs(vals[key]) > RAD_TILT_LIMIT
-    ]
-    if tilted:
-        notes.append(
-            f"{where}: {' and '.join(tilted)}: a tilt this large is unusual for an aerial photo; "
-            'if the angles are degrees, set "units": {"angles": "deg"}'
-        )
+    plausibility.radian_angles(
+        {key: vals[key] for key in ("omega", "phi", "kappa")},
+        where,
+        declared='as the file says the angles are ("units": {"angles": "rad"})',
+        fix='set "angles": "deg"',
+        tilt_fix='set "units": {"angles": "deg"}',
+        error=ProjectFileError,
+    )
 
 
 def _photo_camera(p: dict, where: str, cameras: dict[str, Camera]) -> Camera:
@@ -285,9 +286,7 @@ def _photo_camera(p: dict, where: str, cameras: dict[str, Camera]) -> Camera:
     return cameras[cid]
 
 
-def _photos(
-    doc: dict, cameras: dict[str, Camera], angle_unit: str, notes: list[str]
-) -> tuple[dict[str, Photo], dict[str, Camera]]:
+def _photos(doc: dict, cameras: dict[str, Camera], angle_unit: str) -> tuple[dict[str, Photo], dict[str, Camera]]:
     """Stage 3: the oriented photos, and the photos given with a camera only (still to be oriented)."""
     photos, unoriented = {}, {}
     hint = f"(give all six of {', '.join(EO_KEYS)}, or none for a photo still to be oriented)"
@@ -300,7 +299,7 @@ def _photos(
             unoriented[pid] = camera
             continue
         vals = _fields(p, EO_KEYS, where, hint)
-        _plausible_angles(vals, where, angle_unit, notes)
+        _plausible_angles(vals, where, angle_unit)
         try:
             photos[pid] = Photo(camera, unit=angle_unit, name=pid, **vals)
         except InputError as e:  # pragma: no cover - values were checked above
@@ -345,10 +344,10 @@ def _parse(doc: object) -> tuple[Project, list[str]]:
     """The project, and the plausibility notes to warn about (:func:`parse_project` does the warning)."""
     if not isinstance(doc, dict):
         raise ProjectFileError("the project file must hold a JSON object {...} at the top level")
-    notes: list[str] = []
     angle_unit = _angle_unit(doc)
-    cameras, sensors, sensor_errors = _cameras(doc)
-    photos, unoriented = _photos(doc, cameras, angle_unit, notes)
+    with plausibility.collect_notes() as notes:  # the cameras' focal lengths and the angles
+        cameras, sensors, sensor_errors = _cameras(doc)
+        photos, unoriented = _photos(doc, cameras, angle_unit)
     project = Project(
         title=str(doc.get("title", "")),
         angle_unit=angle_unit,
@@ -393,7 +392,8 @@ def parse_project(doc: object) -> Project:
     Warns
     -----
     PlausibilityWarning
-        When a file with ``"angles": "rad"`` has an omega or phi over 0.5 rad (degrees?).
+        When a file with ``"angles": "rad"`` has an omega or phi over 0.5 rad (degrees?), or a
+        camera's focal length is below 1 mm (metres?).
 
     Examples
     --------

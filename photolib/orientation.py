@@ -15,6 +15,7 @@ import numpy as np
 
 from ._checks import finite_number, instance_of
 from .errors import InputError
+from .plausibility import focal_length
 from .rotation import angle_unit, rotation_matrix, to_radians
 
 __all__ = ["Camera", "Photo"]
@@ -33,6 +34,18 @@ class Camera:
     name : str, optional
         A label used in messages.
 
+    Raises
+    ------
+    InputError
+        A value that is not a finite real number (NaN, infinity, text such as ``"152"``, True/False),
+        or f <= 0.
+
+    Warns
+    -----
+    PlausibilityWarning
+        f below 1 mm (:data:`photolib.plausibility.MIN_FOCAL_MM`): it looks like metres (0.152 for
+        152 mm). Drone lenses (3-9 mm) and metric cameras never warn.
+
     Examples
     --------
     >>> Camera(x0=0.008, y0=-0.012, f=152.14)
@@ -47,12 +60,13 @@ class Camera:
     def __post_init__(self) -> None:
         what = f"camera {self.name!r}"
         for key in ("x0", "y0", "f"):
-            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what))
+            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what, unit="mm", text=False))
         if self.f <= 0:
             raise InputError(
                 f"{what}: focal length f must be positive (mm), got {self.f}; "
                 "photolib uses f > 0 and writes the image vector as (x - x0, y - y0, -f)"
             )
+        focal_length(self.f, what=what, stacklevel=3)  # a PlausibilityWarning below 1 mm (metres?)
 
 
 @dataclass(frozen=True)
@@ -104,7 +118,7 @@ class Photo:
         what = f"photo {self.name!r}"
         instance_of(self.camera, Camera, "camera", what=what)
         for key in ("omega", "phi", "kappa", "X0", "Y0", "Z0"):
-            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what))
+            object.__setattr__(self, key, finite_number(getattr(self, key), key, what=what, text=False))
         angle_unit(self.unit, what=what)
         for key in ("omega", "phi", "kappa"):
             object.__setattr__(self, key, float(to_radians(getattr(self, key), self.unit)))

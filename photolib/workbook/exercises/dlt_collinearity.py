@@ -18,6 +18,7 @@ import numpy as np
 
 from photolib import Camera, DltParameters, Photo, PhotolibError, collinearity_intersection, dlt_from_orientation
 from photolib import dlt_intersection as _dlt
+from photolib.plausibility import collect_notes
 
 from ..datasets import load_lecture5
 from .feedback import (
@@ -69,7 +70,8 @@ INTERSECTION_HINTS = {
 
 
 def _camera(photo: Photo, x0: float, y0: float, f: float) -> Photo:
-    cam = Camera(x0, y0, f)
+    with collect_notes():  # f in metres on purpose (a mistake's variant): no PlausibilityWarning
+        cam = Camera(x0, y0, f)
     return Photo(cam, *photo.angles_deg, photo.X0, photo.Y0, photo.Z0, unit="deg", name=photo.name)
 
 

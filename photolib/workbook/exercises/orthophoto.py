@@ -13,6 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from photolib import DEM, Camera, Georeference, Photo, Sensor, collinearity, load_project
+from photolib.plausibility import collect_notes
 
 from ..datasets import data_path
 from ..scene import scene_photo
@@ -176,7 +177,8 @@ def _grade_image(g: _CellGrader, ph: Photo, dem: DEM) -> None:
     own_xy = _project(ph, [g.own("X"), g.own("Y"), g.own("Z")]) if g.wrong("X", "Y", "Z") else None
     cam = ph.camera
     eo = (ph.omega, ph.phi, ph.kappa, ph.X0, ph.Y0, ph.Z0)
-    f_m = Photo(Camera(cam.x0, cam.y0, cam.f / 1000.0), *eo, unit="rad")
+    with collect_notes():  # f in metres on purpose (the mistake's variant): no PlausibilityWarning
+        f_m = Photo(Camera(cam.x0, cam.y0, cam.f / 1000.0), *eo, unit="rad")
     no_pp = Photo(Camera(0.0, 0.0, cam.f), *eo, unit="rad")
     x, y = g.ref["x"], g.ref["y"]
     variants = [
