@@ -35,6 +35,8 @@ __all__ = [
     "rotation_matrix",
     "angles_from_matrix",
     "POLE_COS",
+    "ORTHONORMAL_TOL",
+    "check_rotation_matrix",
 ]
 
 #: The angle units every function here takes explicitly.
@@ -43,6 +45,10 @@ ANGLE_UNITS = ("deg", "rad")
 #: :func:`angles_from_matrix` takes a rotation as gimbal-locked (phi = +-90 deg, omega = 0) when
 #: cos phi is below this (phi within about 6e-13 deg of the pole; floating-point level).
 POLE_COS = 1e-14
+
+#: :func:`angles_from_matrix` refuses a matrix M with max |M M^T - I| above this: not a rotation.
+#: A rotation matrix printed with 4 decimals (as the lecture's slides do) stays below it.
+ORTHONORMAL_TOL = 1e-3
 
 
 def angle_unit(unit: object, *, what: str | None = None) -> str:
@@ -179,6 +185,54 @@ def _half_open(angle: np.ndarray, half_turn: float) -> np.ndarray:
     return np.where(angle >= half_turn, angle - 2 * half_turn, angle) + 0.0  # + 0.0: no -0.0
 
 
+def check_rotation_matrix(M: npt.ArrayLike) -> np.ndarray:
+    """``M`` as a float array of rotation matrices, shape ``(..., 3, 3)``, or raise :class:`~photolib.errors.InputError`.
+
+    A rotation matrix is finite, orthonormal (max |M M^T - I| <= :data:`ORTHONORMAL_TOL`) and has
+    det M = +1 (not a reflection). The message gives the orthogonality error and the determinant
+    of the first matrix that is none.
+
+    Examples
+    --------
+    >>> check_rotation_matrix(np.diag([1.0, 1.0, -1.0]))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: not a rotation matrix: det M = -1 (a reflection; a rotation has det +1), max |M M^T - I| = 0 (at most 0.001 for a rotation); ...
+    """
+    try:
+        M = np.asarray(M, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("a rotation matrix must be an array of numbers, shape (..., 3, 3)") from None
+    if M.ndim < 2 or M.shape[-2:] != (3, 3):
+        raise InputError(f"a rotation matrix must have shape (..., 3, 3), got {M.shape}")
+    finite = np.isfinite(M).all(axis=(-2, -1))
+    if not finite.all():
+        at = _which(~finite)
+        raise InputError(f"not a rotation matrix{at}: it holds NaN or infinite entries")
+    with np.errstate(all="ignore"):
+        error = np.abs(M @ np.swapaxes(M, -1, -2) - np.eye(3)).max(axis=(-2, -1))
+        det = np.linalg.det(M)
+    bad = ~(error <= ORTHONORMAL_TOL) | ~(det > 0)
+    if bad.any():
+        i = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()
+        e, d = float(error[i]), float(det[i])
+        kind = f"det M = {d:.6g} (a reflection; a rotation has det +1)" if d < 0 else f"det M = {d:.6g}"
+        raise InputError(
+            f"not a rotation matrix{_which(bad)}: {kind}, max |M M^T - I| = {e:.3g} "
+            f"(at most {ORTHONORMAL_TOL:g} for a rotation); give an orthonormal matrix with det +1, e.g. "
+            "rotation_matrix(omega, phi, kappa, unit=...)"
+        )
+    return M
+
+
+def _which(bad: np.ndarray) -> str:
+    """`` (matrix [i, j])`` for the first True of ``bad`` in a stack of matrices; nothing for one matrix."""
+    if bad.ndim == 0:
+        return ""
+    index = tuple(int(k) for k in np.unravel_index(int(np.argmax(bad)), bad.shape))
+    return f" (matrix {list(index)} of the stack)"
+
+
 def angles_from_matrix(M: npt.ArrayLike, unit: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Recover (omega, phi, kappa) from M = R3(kappa) R2(phi) R1(omega).
 
@@ -208,6 +262,12 @@ def angles_from_matrix(M: npt.ArrayLike, unit: str) -> tuple[np.ndarray, np.ndar
         -90 deg <= phi <= 90 deg. ``rotation_matrix(omega, phi, kappa, unit)`` gives M back to
         about 1e-15 for any rotation matrix, at the poles too.
 
+    Raises
+    ------
+    InputError
+        ``M`` is not a stack of rotation matrices (:func:`check_rotation_matrix`): another shape,
+        NaN or infinite entries, not orthonormal, or a reflection (det M = -1).
+
     Examples
     --------
     >>> w, p, k = angles_from_matrix(rotation_matrix(2, 3, 6.1, unit="deg"), "deg")
@@ -223,9 +283,7 @@ def angles_from_matrix(M: npt.ArrayLike, unit: str) -> tuple[np.ndarray, np.ndar
     -180.0
     """
     angle_unit(unit)
-    M = np.asarray(M, dtype=float)
-    if M.shape[-2:] != (3, 3):
-        raise InputError(f"a rotation matrix must have shape (..., 3, 3), got {M.shape}")
+    M = check_rotation_matrix(M)
     cos_phi = np.hypot(M[..., 2, 1], M[..., 2, 2])
     phi = np.arctan2(M[..., 2, 0], cos_phi)
     omega = np.where(cos_phi < POLE_COS, 0.0, np.arctan2(-M[..., 2, 1], M[..., 2, 2]))
