@@ -66,6 +66,7 @@ from .kernels import (
     sample_bilinear,
     sample_nearest,
 )
+from .plausibility import check_heights
 
 __all__ = ["DEM", "GridHeights", "OUTSIDE_MODES"]
 
@@ -108,7 +109,9 @@ class DEM:
     ------
     DemError
         If `heights` is not a 2-D grid of at least 2 x 2 cells, contains
-        infinite values or has no valid cell at all.
+        infinite values, has no valid cell at all, or a height with magnitude
+        over 1e6 m (:data:`photolib.plausibility.MAX_ABS_HEIGHT`; the message
+        names the cell).
     InputError
         If a georeference value is not a finite number or `cell_size` <= 0.
 
@@ -184,6 +187,8 @@ class DEM:
         heights[heights == self.nodata] = np.nan
         if np.isnan(heights).all():
             raise DemError("DEM has no valid cell: every height is no-data")
+        hint = f"mark unknown cells with the nodata value ({self.nodata:g}), or give the heights in metres"
+        check_heights(heights, "DEM heights", error=DemError, hint=hint)
         heights.flags.writeable = False
         return heights
 

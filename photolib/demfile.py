@@ -35,6 +35,7 @@ from .dem import DEM
 from .errors import DemError, DemFileNotFoundError, InputError, RasterFormatError
 from .geotiff import gdal_scale_offset, georeference_from_tags, geotiff_tags, height_factor
 from .grid import Georeference
+from .plausibility import MAX_ABS_HEIGHT, implausible_height
 from .raster import check_memory
 from .rasterfile import quiet_decoding, read_tiff
 
@@ -63,19 +64,15 @@ def _existing_file(path: PathLike) -> Path:
     return path
 
 
-#: No terrain height in metres is this far from the datum: a larger one is a damaged file or an undeclared no-data value.
-MAX_ABS_HEIGHT = 1e6
-
-
 def _check_plausible(path: Path, heights: np.ndarray, nodata: float) -> None:
-    with np.errstate(invalid="ignore"):
-        far = np.abs(heights) > MAX_ABS_HEIGHT
-        far &= heights != nodata
-    if far.any():
-        value = float(heights[far].flat[0])
+    """Refuse a height beyond :data:`photolib.plausibility.MAX_ABS_HEIGHT` (not the file's no-data value)."""
+    far = implausible_height(heights, ignore=nodata)
+    if far is not None:
+        (row, col), value = far
         raise RasterFormatError(
-            f"'{path}': a height of {value:.6g} m is no terrain height: a damaged file, or a no-data value the "
-            f"file does not declare (declare it, e.g. gdal_edit.py -a_nodata {value:.9g})"
+            f"'{path}': a height of {value:.6g} m is no terrain height (row {row}, column {col}; |Z| <= "
+            f"{MAX_ABS_HEIGHT:g} m): a damaged file, heights not in metres, or a no-data value the file does not "
+            f"declare (declare it, e.g. gdal_edit.py -a_nodata {value:.9g})"
         )
 
 
