@@ -24,6 +24,7 @@ import numpy.typing as npt
 
 from ._checks import coordinates
 from .errors import CriticalConfigurationError, InputError, InsufficientControlError
+from .plausibility import MAX_ABS_GROUND, MAX_ABS_IMAGE, check_coordinate_range
 
 __all__ = [
     "MIN_POINTS",
@@ -64,7 +65,18 @@ def point_ids(ids: Sequence[object] | None, n: int) -> list[str]:
 def gcp_arrays(
     xy: npt.ArrayLike, ground: npt.ArrayLike, ids: Sequence[object] | None, method: str, ground_width: int = 3
 ) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Checked (N, 2) image and (N, ``ground_width``) ground arrays and the ids, N >= MIN_POINTS[method]."""
+    """Checked (N, 2) image and (N, ``ground_width``) ground arrays and the ids, N >= MIN_POINTS[method].
+
+    Coordinates must be finite and plausible (:mod:`photolib.plausibility`): ground coordinates at most
+    :data:`~photolib.plausibility.MAX_ABS_GROUND` m, image coordinates at most
+    :data:`~photolib.plausibility.MAX_ABS_IMAGE` mm in magnitude; a number such as 1e308 would make
+    the configuration tests overflow and call the points collinear.
+
+    >>> gcp_arrays([[0, 0], [1, 0], [0, 1]], [[0, 0, 0], [1e308, 0, 0], [0, 10, 5]], None, "collinearity")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: ground coordinates of point '2': 1e+308 m is not a plausible coordinate (magnitude <= 1e+08 m expected); check the value and its unit
+    """
     xy = coordinates(xy, 2, "image coordinates", rows=True)
     ground = coordinates(ground, ground_width, "ground coordinates", rows=True)
     if xy.shape[0] != ground.shape[0]:
@@ -78,7 +90,10 @@ def gcp_arrays(
             f"{METHOD_NAMES[method]} needs at least {need} control points, got {xy.shape[0]}"
             + ("; use space resection with a calibrated camera (3 GCPs) instead" if method == "dlt" else "")
         )
-    return xy, ground, point_ids(ids, xy.shape[0])
+    ids = point_ids(ids, xy.shape[0])
+    check_coordinate_range(xy, MAX_ABS_IMAGE, "image coordinates", "mm", ids=ids)
+    check_coordinate_range(ground, MAX_ABS_GROUND, "ground coordinates", "m", ids=ids)
+    return xy, ground, ids
 
 
 def spread_ratios(points: np.ndarray) -> np.ndarray:
