@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._checks import shorten
 from .crs import CRS, GEOGRAPHIC, USER_DEFINED, utm_epsg
 from .errors import InputError, RasterFormatError
 from .grid import Georeference
@@ -501,7 +502,8 @@ def _pixel_scale_and_tiepoint(tags: dict, path: Path) -> tuple[float, ...]:
     tiepoint = _floats(tiepoint, "ModelTiepointTag", path)
     if len(scale) < 2 or len(tiepoint) < 6 or len(tiepoint) % 6:
         raise RasterFormatError(
-            f"'{path}': malformed ModelPixelScaleTag {tuple(scale)} or ModelTiepointTag {tuple(tiepoint)}"
+            f"'{path}': malformed ModelPixelScaleTag {shorten(tuple(scale.tolist()), 80)} or ModelTiepointTag "
+            f"{shorten(tuple(tiepoint.tolist()), 80)}: expected (ScaleX, ScaleY[, ScaleZ]) and one (I, J, K, X, Y, Z)"
         )
     if len(tiepoint) > 6:
         raise RasterFormatError(
