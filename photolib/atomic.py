@@ -42,6 +42,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
+from .errors import InputError
+
 __all__ = ["atomic_outputs", "temporary_beside", "transaction", "Transaction"]
 
 PathLike = str | os.PathLike
@@ -128,6 +130,23 @@ def _remove(paths: list[Path]) -> None:
             tmp.unlink(missing_ok=True)
 
 
+def _temporary_for(target: Path) -> Path:
+    """:func:`temporary_beside`, with a missing, non-folder or read-only folder as an :class:`InputError`."""
+    try:
+        return temporary_beside(target)
+    except OSError as e:
+        folder = target.parent
+        if not folder.exists():
+            why = f"the folder '{folder}' does not exist; create it first or choose another path"
+        elif not folder.is_dir():
+            why = f"'{folder}' is not a folder"
+        elif isinstance(e, PermissionError):
+            why = f"the folder '{folder}' is not writable"
+        else:
+            why = e.strerror or str(e)
+        raise InputError(f"cannot write '{target}': {why}") from None
+
+
 @contextmanager
 def atomic_outputs(*targets: PathLike) -> Iterator[tuple[Path, ...]]:
     """Temporary paths for ``targets``, moved onto them (:func:`os.replace`) when the block succeeds.
@@ -142,12 +161,18 @@ def atomic_outputs(*targets: PathLike) -> Iterator[tuple[Path, ...]]:
     ------
     tuple of pathlib.Path
         One temporary file per target, created empty, in the target's folder.
+
+    Raises
+    ------
+    InputError
+        A target's folder does not exist, is not a folder or is not writable (before anything is
+        written; the message names the target and its folder).
     """
     paths = [Path(t) for t in targets]
     temps: list[Path] = []
     try:
         for path in paths:
-            temps.append(temporary_beside(path))
+            temps.append(_temporary_for(path))
         yield tuple(temps)
         tx = _current.get()
         if tx is not None:

@@ -393,7 +393,9 @@ def _photo_ids(images: Mapping[str, object], photo_ids: Sequence[str] | None) ->
 def _image(project: Project, images: Mapping[str, object], pid: str) -> np.ndarray:
     """The image of photo ``pid`` (read if it is a path), checked against its sensor."""
     image = images[pid]
-    image = read_image(image) if isinstance(image, (str, os.PathLike)) else np.asarray(image)
+    if isinstance(image, (str, os.PathLike)):
+        image = read_image(image, sensor=project.sensor(pid))  # the size from the header, before decoding
+    image = np.asarray(image)
     project.sensor(pid).check_image(image, what=f"the image of photo {pid!r}")
     return image
 

@@ -36,18 +36,23 @@ import os
 import threading
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
+from ._checks import instance_of, positive_int, shorten
 from .atomic import atomic_outputs
 from .errors import ImageFileError, InputError, MemoryBudgetError, PhotolibError, RasterFormatError
 from .geotiff import georeference_from_tags, geotiff_tags
 from .grid import Georeference
 from .raster import IMAGE_DTYPES, GeoRaster, check_image_array, check_memory
+from .sensor import Sensor
 
 __all__ = [
+    "ImageHeader",
+    "image_header",
     "read_image",
     "write_image",
     "read_tiff",
@@ -230,7 +235,112 @@ def _as_grey_or_rgb(a: np.ndarray, tags: dict) -> np.ndarray:
     return a
 
 
-def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
+@dataclass(frozen=True)
+class ImageHeader:
+    """The size of an image file as its header gives it, before any pixel is decoded (:func:`image_header`).
+
+    Attributes
+    ----------
+    path : pathlib.Path
+    shape : tuple of int
+        ``(rows, cols)`` for a grey image, ``(rows, cols, bands)`` otherwise, as :func:`read_image`
+        will return it (palette images as RGB, RGBA without alpha). Anything with a ``shape``, so
+        :meth:`photolib.sensor.Sensor.check_image` takes a header as it takes an array.
+    dtype : numpy.dtype or None
+        Sample type as stored (None where the header does not say it plainly: PNG, JPEG, ...).
+    """
+
+    path: Path
+    shape: tuple[int, ...]
+    dtype: np.dtype | None = None
+
+    @property
+    def width(self) -> int:
+        """Columns, px."""
+        return self.shape[1]
+
+    @property
+    def height(self) -> int:
+        """Rows, px."""
+        return self.shape[0]
+
+
+def _existing_image(path: PathLike) -> Path:
+    path = Path(path)
+    if not path.is_file():
+        raise ImageFileError(f"image file not found: '{path}'" if not path.exists() else f"'{path}' is not a file")
+    return path
+
+
+def image_header(path: PathLike) -> ImageHeader:
+    """The size (and sample type) of an image file from its header, without decoding the pixels.
+
+    Reads the first image directory of a TIFF (tifffile) or the header of a PNG, JPEG, ... (Pillow):
+    milliseconds even for a 30000 x 30000 photo, so that a size that cannot be right (the sensor
+    of another camera) is refused before seconds of decoding and gigabytes of memory.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    ImageHeader
+
+    Raises
+    ------
+    ImageFileError
+        Missing file, a header that cannot be read, a layout :func:`read_image` does not support.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     write_image(pathlib.Path(d) / "a.tif", np.zeros((3, 4, 3), np.uint8))
+    ...     header = image_header(pathlib.Path(d) / "a.tif")
+    >>> header.shape, header.width, header.height, header.dtype
+    ((3, 4, 3), 4, 3, dtype('uint8'))
+    >>> Sensor(4, 3, 0.01).check_image(header)      # what the CLI does before read_image
+    """
+    path = _existing_image(path)
+    what = f"image '{path}'"
+    if path.suffix.lower() not in (".tif", ".tiff"):
+        return ImageHeader(path, _other_header(path, what))
+    import tifffile
+
+    with quiet_decoding() as log:
+        try:
+            with tifffile.TiffFile(path) as tif:
+                if not len(tif.pages):
+                    raise ImageFileError(f"{what} is not a readable TIFF file: it holds no image")
+                page = tif.pages[0]
+                _check_layout(page, what, ImageFileError)
+                rows, cols, samples = int(page.imagelength), int(page.imagewidth), int(page.samplesperpixel)
+                palette = int(page.photometric) == _PHOTOMETRIC_PALETTE
+                dtype = page.dtype
+        except PhotolibError:
+            raise
+        except Exception as e:  # tifffile raises anything for a damaged header
+            raise ImageFileError(f"{what} is not a readable TIFF file: damaged header: {_describe(e, log)}") from None
+    bands = 3 if palette or samples == 4 else samples
+    return ImageHeader(path, (rows, cols) if bands == 1 else (rows, cols, bands), dtype)
+
+
+def _other_header(path: Path, what: str) -> tuple[int, ...]:
+    """(rows, cols) or (rows, cols, bands) of a PNG, JPEG, ... from Pillow's header."""
+    with quiet_decoding():
+        try:
+            from PIL import Image
+
+            with Image.open(path) as im:
+                (w, h), bands = im.size, len(im.getbands())
+                grey = im.mode in ("1", "L", "I", "F") or im.mode.startswith("I;")
+        except Exception as e:  # PIL raises many kinds of errors for bad files
+            raise ImageFileError(f"{what} cannot be decoded: {_describe(e, [])}") from None
+    return (h, w) if grey else (h, w, 3 if bands in (1, 4) else bands)
+
+
+def read_image(path: PathLike, *, max_bytes: int | None = None, sensor: Sensor | None = None) -> np.ndarray:
     """Read a grey or RGB image (TIFF with tifffile, other formats with scikit-image).
 
     Parameters
@@ -241,6 +351,9 @@ def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
     max_bytes : int, optional
         Memory budget for the pixel array (see :func:`~photolib.raster.check_memory`);
         checked from the file's header before decoding.
+    sensor : Sensor, optional
+        The sensor of the camera that took the image: its size is compared with the file's header
+        (:func:`image_header`, :meth:`~photolib.sensor.Sensor.check_image`) before decoding.
 
     Returns
     -------
@@ -251,13 +364,15 @@ def read_image(path: PathLike, *, max_bytes: int | None = None) -> np.ndarray:
     ------
     ImageFileError
         Missing file, undecodable data, unsupported band count or sample type.
+    ImageSizeError
+        With ``sensor``: the header gives another size than the sensor's (nothing is decoded).
     MemoryBudgetError
         The decoded image would not fit.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ImageFileError(f"image file not found: '{path}'" if not path.exists() else f"'{path}' is not a file")
+    path = _existing_image(path)
     what = f"image '{path}'"
+    if sensor is not None:
+        instance_of(sensor, Sensor, "sensor").check_image(image_header(path), what=what)
     hint = "use a smaller image or more memory"
     if path.suffix.lower() in (".tif", ".tiff"):
         tags, a = read_tiff(path, what, max_bytes=max_bytes, hint=hint)
@@ -468,6 +583,13 @@ def write_geotiff(
     -------
     pathlib.Path
 
+    Raises
+    ------
+    InputError
+        ``georef`` is not a :class:`~photolib.grid.Georeference`; the raster or its blocks do not
+        match it; an unsupported sample type or tile size; the output's folder does not exist or
+        is not writable (before anything is written).
+
     Examples
     --------
     >>> import tempfile, pathlib
@@ -481,7 +603,7 @@ def write_geotiff(
     import tifffile
 
     path = Path(path)
-    rows, cols = georef.shape
+    rows, cols = instance_of(georef, Georeference, "georef").shape
     blocks, dtype, bands = _row_blocks(data, georef, dtype, bands, tile)
     fill = 0 if nodata is None or (dtype.kind in "iu" and math.isnan(float(nodata))) else nodata
     photometric = "rgb" if bands == 3 and dtype.kind == "u" else "minisblack"
@@ -513,21 +635,33 @@ def _row_blocks(
 ) -> tuple[Iterable[np.ndarray], np.dtype, int]:
     """The row blocks, sample type and band count of :func:`write_geotiff`'s input, checked."""
     rows, cols = georef.shape
+    tile = positive_int(tile, "tile", unit="px")
+    if tile % 16:
+        raise InputError(f"tile size must be a multiple of 16 px, got {tile}")
     if isinstance(data, np.ndarray):
-        if data.shape[:2] != (rows, cols):
-            raise InputError(f"raster of shape {data.shape} does not match the georeference's {georef.shape}")
+        if data.ndim not in (2, 3) or data.shape[:2] != (rows, cols):
+            raise InputError(
+                f"raster of shape {data.shape} does not match the georeference's {georef.shape}: "
+                "give (rows, cols) or (rows, cols, bands)"
+            )
         if data.ndim == 3 and data.shape[2] == 1:
             data = data[..., 0]
         dtype, bands = data.dtype, (data.shape[2] if data.ndim == 3 else 1)
         blocks = (data[s : s + tile] for s in range(0, rows, tile))
     else:
+        if not isinstance(data, Iterable) or isinstance(data, (str, bytes)):
+            raise InputError(
+                f"write_geotiff: data must be an array or an iterable of row blocks, got {type(data).__name__}"
+            )
         if dtype is None or bands is None:
             raise InputError("write_geotiff: give dtype and bands when data is an iterator of row blocks")
-        dtype, bands, blocks = np.dtype(dtype), int(bands), data
+        try:
+            dtype = np.dtype(dtype)
+        except TypeError:
+            raise InputError(f"write_geotiff: dtype {shorten(dtype)} is not a NumPy sample type") from None
+        bands, blocks = positive_int(bands, "bands"), data
     if dtype.type not in IMAGE_DTYPES and dtype.kind not in "iuf":
         raise InputError(f"unsupported sample type {dtype}")
-    if tile % 16:
-        raise InputError(f"tile size must be a multiple of 16 px, got {tile}")
     return blocks, dtype, bands
 
 

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from ._checks import coordinates, instance_of, json_number, number, positive_int
+from ._checks import coordinates, instance_of, json_number, number, positive_int, shorten
 from .errors import ImageSizeError, InputError, ProjectFileError, SingularSystemError
 
 __all__ = ["Sensor", "FiducialTransformation", "fiducial_transformation", "sensor_from_dict"]
@@ -191,10 +191,12 @@ class Sensor:
     def __post_init__(self) -> None:
         what = f"sensor {self.name!r}"
         for key in ("width_px", "height_px"):
-            object.__setattr__(self, key, positive_int(getattr(self, key), key, what=what, unit="pixels"))
-        p = number(self.pixel_size, "pixel_size", what=what, unit="mm")
+            object.__setattr__(self, key, positive_int(getattr(self, key), key, what=what, unit="pixels", text=False))
+        p = number(self.pixel_size, "pixel_size", what=what, unit="mm", text=False)
         if not (np.isfinite(p) and p > 0):
-            raise InputError(f"{what}: pixel_size must be a positive number of millimetres, got {self.pixel_size!r}")
+            raise InputError(
+                f"{what}: pixel_size must be a positive number of millimetres, got {shorten(self.pixel_size)}"
+            )
         if p > 1.0:
             raise InputError(f"{what}: pixel_size {p} mm is implausibly large: give it in mm (e.g. 0.012 for 12 µm)")
         object.__setattr__(self, "pixel_size", p)
@@ -309,7 +311,9 @@ class Sensor:
 
         Parameters
         ----------
-        image : ndarray, shape (H, W) or (H, W, bands)
+        image : ndarray, shape (H, W) or (H, W, bands), or anything with a ``shape``
+            E.g. a :class:`photolib.rasterfile.ImageHeader` (:func:`photolib.rasterfile.image_header`):
+            the size of an image file from its header, checked before its pixels are decoded.
         what : str
             How to call the image in the message (e.g. its file name).
 

@@ -302,7 +302,7 @@ def _project_images(project: Project, images: Mapping[str, object], photo_ids: S
         project.photo(pid)  # unknown or unoriented: ProjectFileError
         image = images[pid]
         if isinstance(image, (str, Path)):
-            image = read_image(image)
+            image = read_image(image, sensor=project.sensor(pid))  # the size from the header, before decoding
         project.sensor(pid).check_image(image, what=f"the image of photo {pid!r}")
         out[pid] = np.asarray(image)
     return out
