@@ -30,6 +30,7 @@ Examples
 from __future__ import annotations
 
 import contextvars
+import math
 import os
 import queue
 import threading
@@ -40,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._blocks import block_imap, block_starts
-from ._checks import instance_of
+from ._checks import instance_of, number, shorten
 from .atomic import transaction
 from .collinearity import collinearity, collinearity_offsets, depth
 from .dem import DEM
@@ -48,6 +49,7 @@ from .errors import InputError
 from .grid import Georeference
 from .kernels import as_bands, resample
 from .orientation import Photo
+from .plausibility import MAX_ABS_GROUND, check_coordinate_range
 from .raster import check_memory
 from .rasterfile import write_geotiff
 from .sensor import Sensor
@@ -73,6 +75,8 @@ __all__ = [
     "Projection",
     "GridMapper",
     "map_grid",
+    "check_grid_memory",
+    "WORK_BYTES_PER_CELL",
 ]
 
 #: Cell codes of a rectified image or orthophoto.
@@ -81,6 +85,12 @@ VALID, OUTSIDE, OCCLUDED, NO_HEIGHT, NO_SOURCE = 0, 1, 2, 3, 4
 
 #: Grid cells processed per block (about 20 MB of temporaries each).
 BLOCK_CELLS = 1 << 18
+
+#: Bytes of temporaries per cell of a block being computed (coordinates, heights, pixel positions, codes).
+WORK_BYTES_PER_CELL = 80
+
+#: Rows of tiles a GeoTIFF output holds while it is written (:func:`photolib.rasterfile.write_geotiff`).
+_TILE_ROWS = 256
 
 #: What the occlusion test gets: X (cols,), Y (rows,), Z, pixel rows and cols, the candidate cells -> hidden.
 _OcclusionTest = Callable[[np.ndarray, np.ndarray, object, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -143,15 +153,17 @@ def check_nodata(dtype: np.dtype, nodata: float | None) -> float:
     Raises
     ------
     InputError
-        A value that the integer type cannot hold.
+        Not a number, or a value that the integer type cannot hold (NaN and infinity included).
     """
     if nodata is None:
         return 0 if dtype.kind in "iu" else -9999.0
+    v = number(nodata, "nodata", text=False)
     if dtype.kind in "iu":
         info = np.iinfo(dtype)
-        if not (float(nodata) == int(nodata) and info.min <= int(nodata) <= info.max):
-            raise InputError(f"nodata {nodata!r} is not a value of the image's sample type {dtype}")
-    return nodata
+        if not (math.isfinite(v) and v == int(v) and info.min <= int(v) <= info.max):
+            raise InputError(f"nodata {shorten(nodata)} is not a value of the image's sample type {dtype}")
+        return int(v)
+    return v
 
 
 def fill_nodata(values: np.ndarray, ok: np.ndarray, nodata: float) -> np.ndarray:
@@ -358,6 +370,9 @@ class GridMapper:
         occlusion: _OcclusionTest | None = None,
         projection: Projection | None = None,
     ) -> None:
+        bounds = np.array([instance_of(georef, Georeference, "grid").bounds])
+        hint = "check the cell size (gsd) and the bounds"
+        check_coordinate_range(bounds, MAX_ABS_GROUND, "the grid's bounds (xmin, ymin, xmax, ymax)", "m", hint=hint)
         self.projection = CollinearityProjection(photo) if projection is None else projection
         self.photo, self.sensor, self.image, self.src = photo, sensor, np.asarray(image), as_bands(image)
         self.grey = np.ndim(image) == 2
@@ -451,8 +466,16 @@ def map_grid(
         Cells per code name (:func:`code_counts`).
     path : pathlib.Path or None
         The GeoTIFF written.
+
+    Raises
+    ------
+    MemoryBudgetError
+        The result (in memory) or the blocks and tiles (into files) would not fit
+        (:func:`check_grid_memory`, before anything is allocated).
     """
     cols = mapper.georef.shape[1]
+    engine = dict(out=out, block_rows=block_rows, threads=threads, max_bytes=max_bytes, what=what)
+    check_grid_memory(mapper.georef, mapper.image, **engine)
     block_rows = max(1, BLOCK_CELLS // cols) if block_rows is None else max(1, int(block_rows))
     blocks = mapper.blocks(block_rows, max(1, int(threads)))
     counts = np.zeros(len(CODES), dtype=np.int64)
@@ -463,18 +486,80 @@ def map_grid(
     return None, None, code_counts(counts), path
 
 
+def check_grid_memory(
+    georef: Georeference,
+    image: npt.ArrayLike,
+    *,
+    out: str | os.PathLike | None,
+    block_rows: int | None,
+    threads: int,
+    max_bytes: int | None,
+    what: str,
+) -> None:
+    """Refuse, before anything is allocated, a grid whose mapping would not fit in the memory budget.
+
+    The estimate: the cell centres (8 bytes per row and column), the temporaries of ``threads``
+    blocks (:data:`WORK_BYTES_PER_CELL` per cell), and the result: every cell (its bands and its
+    code) in memory, or one row of tiles (256 rows) of each GeoTIFF written with ``out``. Call it as
+    soon as the grid is known: a grid of 1e-6 m cells over a photo has billions of columns, and
+    even its cell centres would take gigabytes.
+
+    Parameters
+    ----------
+    georef : Georeference
+        The grid.
+    image : ndarray, shape (H, W) or (H, W, bands)
+        The source image (its sample type and bands are the output's).
+    out : str or Path, optional
+        The GeoTIFF the result is streamed into (None: in memory).
+    block_rows, threads, max_bytes
+        As for :func:`map_grid`.
+    what : str
+        The result, for the message.
+
+    Raises
+    ------
+    MemoryBudgetError
+        ``"<what> (cols x rows cells) needs about ... but the memory budget is ..."`` and how to
+        need less.
+
+    Examples
+    --------
+    >>> g = Georeference(0.0, 0.0, 1e-6, (100_000_000, 200_000_000))
+    >>> check_grid_memory(g, np.zeros((2, 2), np.uint8), out=None, block_rows=None, threads=2,
+    ...                   max_bytes=1 << 30, what="the rectified image")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    photolib.errors.MemoryBudgetError: the rectified image (200000000 x 100000000 cells) needs about ... GB but the memory budget is 1.07 GB; ...
+    """
+    rows, cols = georef.shape
+    a = np.asarray(image)
+    per_cell = a.dtype.itemsize * (a.shape[2] if a.ndim == 3 else 1) + 1  # the bands and the cell's code
+    nb = max(1, BLOCK_CELLS // cols) if block_rows is None else max(1, int(block_rows))
+    working = 8 * (rows + cols) + min(nb, rows) * cols * WORK_BYTES_PER_CELL * max(1, int(threads))
+    if out is None:
+        need, hint = rows * cols * per_cell, "write it to a GeoTIFF instead (out=...), or "
+    else:
+        need, hint = min(_TILE_ROWS, rows) * cols * per_cell, ""
+    check_memory(
+        need + working,
+        f"{what} ({_count(cols)} x {_count(rows)} cells)",
+        max_bytes=max_bytes,
+        hint=hint + "choose a larger cell size or smaller bounds",
+    )
+
+
+def _count(n: int) -> str:
+    """A grid dimension for messages; beyond 1e12 only its order of magnitude (a Python int of any size)."""
+    return str(n) if n < 10**12 else f"about 10^{len(str(n)) - 1}"
+
+
 def _into_memory(
     mapper: GridMapper, blocks: Iterator, counts: np.ndarray, max_bytes: int | None, what: str
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Assemble the blocks into one image and one code array (after checking the memory budget)."""
+    """Assemble the blocks into one image and one code array (the memory budget checked by :func:`map_grid`)."""
     rows, cols = mapper.georef.shape
     nbands, dtype = mapper.src.shape[2], mapper.src.dtype
-    check_memory(
-        rows * cols * (dtype.itemsize * nbands + 1),
-        f"{what} ({cols} x {rows} cells)",
-        max_bytes=max_bytes,
-        hint="write it to a GeoTIFF instead (out=...), or choose a larger cell size or smaller bounds",
-    )
     image = np.empty((rows, cols) if mapper.grey else (rows, cols, nbands), dtype=dtype)
     codes = np.empty((rows, cols), dtype=np.uint8)
     for r0, v, c in blocks:

@@ -40,7 +40,7 @@ from .crs import CRS
 from .dem import DEM
 from .errors import BehindCameraError, InputError, OutsideDemError
 from .grid import Bounds, Georeference, check_bounds
-from .gridmap import DemHeights, GridMapper, check_inputs, check_nodata, map_grid
+from .gridmap import DemHeights, GridMapper, check_grid_memory, check_inputs, check_nodata, map_grid
 from .horizon import Horizon, polar_horizon
 from .kernels import check_method
 from .orientation import Photo
@@ -174,7 +174,9 @@ def orthophoto(
     OutsideDemError
         (Default bounds) an edge ray of the photo leaves the DEM.
     MemoryBudgetError
-        An in-memory result would not fit; use ``out``.
+        The grid would not fit in the memory budget, refused before anything is allocated
+        (:func:`photolib.gridmap.check_grid_memory`): an in-memory result (use ``out``), or even
+        the blocks and tiles of a file output (use a larger ``gsd`` or smaller ``bounds``).
 
     Examples
     --------
@@ -213,6 +215,8 @@ def orthophoto(
             coarse = Georeference.from_bounds(*bounds, dem.cell_size)
             gsd = nominal_gsd(photo, sensor, min(DemHeights(dem, coarse).mean, photo.Z0 - 1.0))
         grid = Georeference.from_bounds(*bounds, gsd, epsg=epsg, crs=crs)
+    budget = dict(out=out, block_rows=block_rows, threads=threads, max_bytes=max_bytes, what="the orthophoto")
+    check_grid_memory(grid, src, **budget)  # before the grid's heights and cell centres are allocated
     heights = DemHeights(dem, grid)
     if heights.z_range[1] >= photo.Z0:
         raise BehindCameraError(

@@ -64,6 +64,7 @@ from .gridmap import (
     GridMapper,
     PlaneHeights,
     Projection,
+    check_grid_memory,
     check_inputs,
     check_nodata,
     fill_nodata,
@@ -71,6 +72,7 @@ from .gridmap import (
 )
 from .kernels import WARP_ORDER, check_method, resample
 from .orientation import Photo
+from .plausibility import check_heights
 from .raster import check_memory
 from .sensor import Sensor
 
@@ -147,6 +149,13 @@ def nominal_gsd(photo: Photo, sensor: Sensor, height: float) -> float:
     float
         m per pixel at the nadir of a vertical photo.
 
+    Raises
+    ------
+    InputError
+        ``photo`` or ``sensor`` is not a photolib Photo or Sensor, or ``height`` is not a finite number.
+    BehindCameraError
+        ``height`` is not below the camera (Z >= Z0).
+
     Examples
     --------
     >>> from photolib.orientation import Camera, Photo
@@ -154,13 +163,16 @@ def nominal_gsd(photo: Photo, sensor: Sensor, height: float) -> float:
     >>> round(nominal_gsd(ph, Sensor(4000, 4000, 0.0575), 160.3), 4)
     0.5441
     """
+    instance_of(photo, Photo, "photo")
+    instance_of(sensor, Sensor, "sensor")
     Z = _below_camera(photo, height, "the height")
     return sensor.pixel_size * (photo.Z0 - Z) / photo.camera.f
 
 
 def _below_camera(photo: Photo, height: object, what: str) -> float:
-    """``height`` as a finite float (m) below the camera, or :class:`BehindCameraError` naming ``what``."""
+    """``height`` as a finite, plausible float (m) below the camera, or :class:`BehindCameraError` naming ``what``."""
     Z = finite_number(height, "height", unit="m")
+    check_heights(Z, "height", hint="give the plane's height in metres")
     if not Z < photo.Z0:
         raise BehindCameraError(
             f"{what} {Z} m is not below the camera of photo {photo.name!r} "
@@ -241,11 +253,15 @@ def image_footprint(photo: Photo, sensor: Sensor, height: float) -> np.ndarray:
      [1000.  250.  100.]
      [   0.  250.  100.]]
     """
+    instance_of(photo, Photo, "photo")
+    corners = instance_of(sensor, Sensor, "sensor").corners
+    Z = finite_number(height, "height", unit="m")
+    check_heights(Z, "height", hint="give the plane's height in metres")
     try:
-        return inverse_collinearity(photo, sensor.corners, float(height))
+        return inverse_collinearity(photo, corners, Z)
     except BehindCameraError as e:
         raise BehindCameraError(
-            f"object-space rectification onto Z = {height} m: {e}; if the photo sees the horizon, "
+            f"object-space rectification onto Z = {Z} m: {e}; if the photo sees the horizon, "
             f"give the ground area (bounds) explicitly"
         ) from None
 
@@ -718,7 +734,10 @@ def rectify_object_space(
     BehindCameraError
         The plane is not below the camera, or a corner ray does not reach it (horizon).
     MemoryBudgetError
-        An in-memory result would not fit; use ``out``.
+        The grid would not fit in the memory budget, refused before anything is allocated
+        (:func:`photolib.gridmap.check_grid_memory`; e.g. ``gsd=1e-6``): an in-memory result (use
+        ``out``), or even the blocks and tiles of a file output (use a larger ``gsd`` or smaller
+        ``bounds``).
 
     Examples
     --------
@@ -743,6 +762,8 @@ def rectify_object_space(
         height = dem.mean_height
     Z = _below_camera(photo, height, "the plane Z =")
     grid, corners_ground = _plane_grid(photo, sensor, Z, gsd, bounds, grid, epsg, crs)
+    budget = dict(out=out, block_rows=block_rows, threads=threads, max_bytes=max_bytes, what="the rectified image")
+    check_grid_memory(grid, src, **budget)  # before the grid's cell centres are allocated
     mapper = GridMapper(photo, sensor, src, grid, method, nodata, invalid, PlaneHeights(Z))
     engine = dict(out=out, mask_out=mask_out, block_rows=block_rows, threads=threads, max_bytes=max_bytes)
     run = map_grid(mapper, **engine, what="the rectified image")

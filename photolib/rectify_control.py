@@ -31,7 +31,16 @@ from .dem import DEM
 from .dlt import DltParameters
 from .errors import BehindCameraError
 from .grid import Bounds, Georeference, check_bounds
-from .gridmap import DemHeights, DltProjection, GridMapper, HomographyProjection, PlaneHeights, check_nodata, map_grid
+from .gridmap import (
+    DemHeights,
+    DltProjection,
+    GridMapper,
+    HomographyProjection,
+    PlaneHeights,
+    check_grid_memory,
+    check_nodata,
+    map_grid,
+)
 from .homography import ProjectiveTransformation
 from .kernels import check_method
 from .rectify import Rectification
@@ -105,8 +114,12 @@ def _grid_of(
     return Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, epsg=epsg)
 
 
+#: The result, as the memory budget's message names it.
+_WHAT = "the rectified image"
+
+
 def _run(mapper: GridMapper, engine: dict, **fields: object) -> Rectification:
-    return Rectification.from_run(mapper, map_grid(mapper, **engine, what="the rectified image"), **fields)
+    return Rectification.from_run(mapper, map_grid(mapper, **engine, what=_WHAT), **fields)
 
 
 def rectify_with_homography(
@@ -174,6 +187,7 @@ def rectify_with_homography(
     (5.0, (10, 20), True)
     """
     instance_of(transform, ProjectiveTransformation, "transform")
+    instance_of(sensor, Sensor, "sensor")
     w = np.column_stack([sensor.corners, np.ones(4)]) @ transform.matrix[2]
     if not np.all(w * transform.matrix[2, 2] > 0):
         raise BehindCameraError(
@@ -185,6 +199,7 @@ def rectify_with_homography(
     height = float(transform.plane_height(centre))
     corners[:, 2] = height
     grid = _grid_of(corners, sensor, gsd, bounds, grid, epsg)
+    check_grid_memory(grid, image, out=out, block_rows=block_rows, threads=threads, max_bytes=None, what=_WHAT)
     projection = HomographyProjection(transform.matrix, transform.apply(np.array([0.0, 0.0])))
     mapper = _mapper(image, sensor, grid, resampling, nodata, invalid, PlaneHeights(0.0), projection)
     engine = dict(out=out, mask_out=mask_out, block_rows=block_rows, threads=threads, max_bytes=None)
@@ -274,10 +289,12 @@ def rectify_with_dlt(
     (5.0, (450.0, 475.0, 550.0, 525.0), True)
     """
     params = instance_of(getattr(dlt, "params", dlt), DltParameters, "dlt")
+    instance_of(sensor, Sensor, "sensor")
     dem = terrain if isinstance(terrain, DEM) else None
     Z = dem.mean_height if dem is not None else finite_number(terrain, "terrain", unit="a plane height in m, or a DEM")
     corners = dlt_footprint(params, sensor.corners, Z)
     grid = _grid_of(corners, sensor, gsd, bounds, grid, epsg)
+    check_grid_memory(grid, image, out=out, block_rows=block_rows, threads=threads, max_bytes=None, what=_WHAT)
     front = dlt_footprint(params, [[0.0, 0.0]], Z)[0]
     heights = PlaneHeights(Z) if dem is None else DemHeights(dem, grid)
     mapper = _mapper(image, sensor, grid, resampling, nodata, invalid, heights, DltProjection(params.matrix, front))
