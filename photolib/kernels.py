@@ -222,7 +222,13 @@ def resample(
         float32 for float images; for integer images rounded and clipped to the type.
         0 where not ``ok``.
     ok : ndarray of bool, shape S
-        Inside the image area and not touching an invalid pixel.
+        Inside the image area and not touching an invalid pixel (False at NaN positions).
+
+    Raises
+    ------
+    InputError
+        An unknown method, an image that is not a 2-D or 3-D array of numbers, ``rows`` and
+        ``cols`` of different shapes or not numbers, ``invalid`` not of shape (H, W).
 
     Examples
     --------
@@ -236,8 +242,7 @@ def resample(
     method = check_method(method, "resampling")
     src = as_bands(image)
     H, W, _ = src.shape
-    rows = np.asarray(rows)
-    cols = np.asarray(cols)
+    rows, cols = _positions(src, rows, cols, invalid)
     ok = (rows >= -0.5) & (rows <= H - 0.5) & (cols >= -0.5) & (cols <= W - 0.5)
     if method == "bicubic":
         out, bad = _resample_keys(src, rows, cols, invalid)
@@ -249,11 +254,29 @@ def resample(
     return (out[..., 0] if np.ndim(image) == 2 else out), ok
 
 
+def _positions(src: np.ndarray, rows: npt.ArrayLike, cols: npt.ArrayLike, invalid: npt.ArrayLike | None) -> tuple:
+    """The checked inputs of :func:`resample`: a numeric image, rows and cols of one shape, invalid (H, W)."""
+    if src.dtype.kind not in "uif" or 0 in src.shape[:2]:
+        raise InputError(f"the image must be a non-empty array of numbers, got {src.dtype} of shape {src.shape[:2]}")
+    rows, cols = np.asarray(rows), np.asarray(cols)
+    if rows.dtype.kind not in "uif" or cols.dtype.kind not in "uif":
+        raise InputError(f"rows and cols must be pixel positions (numbers, px), got {rows.dtype} and {cols.dtype}")
+    if rows.shape != cols.shape:
+        raise InputError(
+            f"rows and cols must have the same shape (one row and one column per position), got {rows.shape} "
+            f"and {cols.shape}"
+        )
+    if invalid is not None and np.shape(invalid) != src.shape[:2]:
+        raise InputError(f"invalid must have the image's shape {src.shape[:2]}, got {np.shape(invalid)}")
+    return rows, cols
+
+
 def _resample_keys(src: np.ndarray, rows: np.ndarray, cols: np.ndarray, invalid: npt.ArrayLike | None) -> tuple:
     """Keys bicubic values of every band (edge pixels replicated) and the flags of touched invalid pixels."""
     H, W, nb = src.shape
-    r = np.clip(rows, -0.5, H - 0.5).astype(np.float32)
-    c = np.clip(cols, -0.5, W - 0.5).astype(np.float32)
+    # fmax/fmin (not clip): a NaN position becomes the edge (it is not ok anyway) instead of NaN indices
+    r = np.fmin(np.fmax(rows, -0.5), H - 0.5).astype(np.float32)
+    c = np.fmin(np.fmax(cols, -0.5), W - 0.5).astype(np.float32)
     stencil = _keys_stencil(r, c, H, W)
     out = np.empty(rows.shape + (nb,), dtype=np.float32)
     for b in range(nb):
@@ -296,8 +319,12 @@ def _resample_spline(
     map_coordinates clamps positions beyond the edge (mode "nearest") and, for an integer output
     type, rounds to the nearest integer; bilinear and nearest values never leave the input's range.
     """
-    nb = src.shape[2]
-    coords = np.stack([np.asarray(rows, dtype=np.float32), np.asarray(cols, dtype=np.float32)])
+    H, W, nb = src.shape
+    # positions beyond the edge give the edge's values (mode "nearest"); bounded first so that float32 holds
+    # them (1e308 would overflow) and NaN becomes the edge (such positions are not ok anyway)
+    r = np.fmin(np.fmax(rows, -1.0), H).astype(np.float32)
+    c = np.fmin(np.fmax(cols, -1.0), W).astype(np.float32)
+    coords = np.stack([r, c])
     dtype = np.float32 if src.dtype.kind == "f" else src.dtype
     out = np.empty(rows.shape + (nb,), dtype=dtype)
     for b in range(nb):

@@ -35,13 +35,14 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from ._checks import number
+from ._checks import coordinates, instance_of, number, positive_number
 from .dem import DEM
 from .errors import InputError
 from .horizon import Horizon, bilinear_coefficients
 from .monoplot import BLOCK as MONOPLOT_BLOCK
 from .monoplot import monoplot_robust
 from .orientation import Photo
+from .plausibility import MAX_ABS_GROUND, check_coordinate_range
 from .rectify import nominal_gsd
 from .sensor import Sensor
 
@@ -160,6 +161,13 @@ def hidden_from_camera(
     steps : int
         Passes of the march (for the curious).
 
+    Raises
+    ------
+    InputError
+        ``photo`` or ``dem`` of the wrong type; ``ground`` not of shape (N, 3) (or (3,) for one
+        point) or not finite, or a point at the perspective centre; ``tolerance``, ``step`` or
+        ``lipschitz`` not a finite number >= 0 (``step`` > 0).
+
     Examples
     --------
     >>> from photolib.orientation import Camera, Photo
@@ -169,7 +177,7 @@ def hidden_from_camera(
     >>> hidden.tolist()                     # 20 m behind the crest hidden, 80 m behind visible
     [True, False]
     """
-    P = np.asarray(ground, dtype=float).reshape(-1, 3)
+    P, tolerance, step, L = _march_inputs(photo, dem, ground, tolerance, step, lipschitz)
     n = P.shape[0]
     hidden = np.zeros(n, dtype=bool)
     if n == 0:
@@ -177,9 +185,12 @@ def hidden_from_camera(
     C = photo.centre
     v = C - P
     dist = np.linalg.norm(v, axis=1)
+    if not np.all(dist > 0):
+        raise InputError(
+            f"ground point {int(np.argmin(dist)) + 1} is at the perspective centre of photo {photo.name!r}: "
+            "it has no ray to follow"
+        )
     u = v / dist[:, None]
-    L = dem_lipschitz(dem) if lipschitz is None else float(lipschitz)
-    step = dem.cell_size / 100 if step is None else float(step)
     rate = np.maximum(np.abs(u[:, 2]) + L * np.hypot(u[:, 0], u[:, 1]), 1e-12)  # gap closing speed, per metre
     with np.errstate(divide="ignore", invalid="ignore"):
         s_end = np.where(u[:, 2] > 0, (dem.max_height - P[:, 2]) / u[:, 2], dist)
@@ -198,6 +209,22 @@ def hidden_from_camera(
         keep = ~below & (s[active] < s_end[active])
         active = active[keep]
     return hidden, passes
+
+
+def _march_inputs(
+    photo: Photo, dem: DEM, ground: npt.ArrayLike, tolerance: object, step: object, lipschitz: object
+) -> tuple[np.ndarray, float, float, float]:
+    """The checked inputs of :func:`hidden_from_camera`: points (N, 3), tolerance, step and slope bound."""
+    instance_of(photo, Photo, "photo")
+    instance_of(dem, DEM, "dem")
+    if isinstance(ground, (list, tuple)) and len(ground) == 0:
+        ground = np.empty((0, 3))
+    P = coordinates(ground, 3, "ground points (X, Y, Z)", rows=True)
+    check_coordinate_range(P, MAX_ABS_GROUND, "ground points (X, Y, Z)", "m")
+    tolerance = positive_number(tolerance, "tolerance", unit="m", allow_zero=True)
+    step = dem.cell_size / 100 if step is None else positive_number(step, "step", unit="m")
+    L = dem_lipschitz(dem) if lipschitz is None else positive_number(lipschitz, "lipschitz", allow_zero=True)
+    return P, tolerance, step, L
 
 
 def hidden_exact(
