@@ -161,6 +161,8 @@ class Georeference:
         if not (xmax > xmin and ymax > ymin):
             raise InputError(f"bounds must satisfy xmin < xmax and ymin < ymax, got {vals}")
         eps = 1e-9
+        if not all(math.isfinite(v / cell) for v in vals):
+            raise InputError(f"cell size {cell:g} m is too small for bounds {vals}: the grid would have no end")
         if snap:
             left, top = math.floor(xmin / cell + eps) * cell, math.ceil(ymax / cell - eps) * cell
         else:
