@@ -84,10 +84,10 @@ def check_image_array(a: np.ndarray, what: str) -> np.ndarray:
 
 
 def _size(n: float) -> str:
-    """A number of bytes for messages: MB, GB, TB; beyond a petabyte only its order of magnitude."""
+    """A number of bytes for messages: MB, GB, TB; beyond a petabyte in bytes with an exponent."""
     n = int(n)
-    if n >= 10**15:
-        return f"10^{len(str(n)) - 1} bytes"  # a Python int of any size (a grid of 1e-300 m cells)
+    if n >= 10**15:  # a Python int of any size (a grid of 1e-300 m cells): beyond float range, its digits
+        return f"{float(n):.3g} bytes" if n < 10**300 else f"10^{len(str(n)) - 1} bytes"
     if n >= 10**12:
         return f"{n / 1e12:.1f} TB"
     return f"{n / 1e9:.2f} GB" if n >= 1e9 else f"{n / 1e6:.1f} MB" if n >= 1e5 else f"{n} bytes"
