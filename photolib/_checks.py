@@ -34,7 +34,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TypeVar
 
 import numpy as np
@@ -56,6 +58,7 @@ __all__ = [
     "positive_numbers",
     "probability",
     "json_text",
+    "file_path",
 ]
 
 T = TypeVar("T")
@@ -342,3 +345,19 @@ def json_text(value: object, limit: int = 60) -> str:
     except (RecursionError, ValueError):  # nested too deeply, or a circular structure built in Python
         return f"(a nested {type(value).__name__})"
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def file_path(value: object, name: str = "path", *, error: type[Exception] = InputError) -> Path:
+    """Return ``value`` (a ``str`` or :class:`os.PathLike` naming a file) as a :class:`pathlib.Path`, or raise ``error``.
+
+    >>> file_path(None, "out")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: out must be a file path (str or pathlib.Path), got NoneType
+    """
+    if isinstance(value, (str, os.PathLike)):
+        try:
+            return Path(value)
+        except TypeError:  # an os.PathLike that gives bytes
+            pass
+    raise error(f"{name} must be a file path (str or pathlib.Path), got {type(value).__name__}")

@@ -131,7 +131,10 @@ def _remove(paths: list[Path]) -> None:
 
 
 def _temporary_for(target: Path) -> Path:
-    """:func:`temporary_beside`, with a missing, non-folder or read-only folder as an :class:`InputError`."""
+    """:func:`temporary_beside`, with a missing, non-folder or read-only folder (or a folder at the target)
+    as an :class:`InputError`."""
+    if target.is_dir():
+        raise InputError(f"cannot write '{target}': it is a folder; give a file name")
     try:
         return temporary_beside(target)
     except OSError as e:
@@ -165,8 +168,8 @@ def atomic_outputs(*targets: PathLike) -> Iterator[tuple[Path, ...]]:
     Raises
     ------
     InputError
-        A target's folder does not exist, is not a folder or is not writable (before anything is
-        written; the message names the target and its folder).
+        A target is a folder, or its folder does not exist, is not a folder or is not writable
+        (before anything is written; the message names the target and its folder).
     """
     paths = [Path(t) for t in targets]
     temps: list[Path] = []

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from ._checks import instance_of, positive_int, shorten
+from ._checks import choice, file_path, instance_of, number, positive_int, shorten
 from .atomic import atomic_outputs
 from .errors import ImageFileError, InputError, MemoryBudgetError, PhotolibError, RasterFormatError
 from .geotiff import georeference_from_tags, geotiff_tags
@@ -68,6 +68,8 @@ __all__ = [
 PathLike = str | os.PathLike
 
 _PLANAR_SEPARATE = 2
+_MAX_TILE = 8192  # px, the largest tile side write_geotiff writes
+_MAX_SAMPLES = 65535  # SamplesPerPixel is a SHORT
 _PHOTOMETRIC_MINISWHITE, _PHOTOMETRIC_PALETTE = 0, 3
 _PHOTOMETRIC_SUPPORTED = {0: "min-is-white", 1: "min-is-black", 2: "RGB", 3: "palette", 6: "YCbCr"}
 
@@ -266,7 +268,7 @@ class ImageHeader:
 
 
 def _existing_image(path: PathLike) -> Path:
-    path = Path(path)
+    path = file_path(path, error=ImageFileError)
     if not path.is_file():
         raise ImageFileError(f"image file not found: '{path}'" if not path.exists() else f"'{path}' is not a file")
     return path
@@ -412,8 +414,10 @@ def write_image(path: PathLike, image: npt.ArrayLike) -> None:
     image : ndarray, shape (rows, cols) or (rows, cols, 3)
         uint8 or uint16 (float for TIFF only).
     """
-    path = Path(path)
+    path = file_path(path)
     image = check_image_array(np.asarray(image), "image to write")
+    if 0 in image.shape[:2]:
+        raise ImageFileError(f"image to write: it has no pixels (shape {image.shape})")
     with atomic_outputs(path) as (tmp,):
         if path.suffix.lower() in (".tif", ".tiff"):
             import tifffile
@@ -453,13 +457,16 @@ def world_file(georef: Georeference) -> tuple[float, ...]:
 
 
 def world_file_path(path: PathLike) -> Path:
-    """The world file that belongs to a raster: ``.tfw`` for ``.tif``/``.tiff``, else suffix[1] + suffix[-1] + "w"."""
-    path = Path(path)
+    """The world file that belongs to a raster: ``.tfw`` for ``.tif``/``.tiff``, else suffix[1] + suffix[-1] + ``"w"``
+    (``.wld`` for a name without suffix)."""
+    path = file_path(path)
     suffix = path.suffix.lower()
     if suffix in (".tif", ".tiff"):
         return path.with_suffix(".tfw")
     if len(suffix) >= 3:
         return path.with_suffix(suffix[:2] + suffix[-1] + "w")
+    if not suffix:  # no suffix to derive one from: the generic world-file suffix
+        return path.with_name(path.name + ".wld")
     return path.with_suffix(suffix + "w")
 
 
@@ -483,7 +490,7 @@ def read_world_file(path: PathLike) -> tuple[float, ...]:
     RasterFormatError
         Not six numbers.
     """
-    path = Path(path)
+    path = file_path(path, error=RasterFormatError)
     try:
         values = [float(t) for t in path.read_text(encoding="ascii").split()]
     except (OSError, UnicodeDecodeError, ValueError) as e:
@@ -602,13 +609,14 @@ def write_geotiff(
     """
     import tifffile
 
-    path = Path(path)
+    path = file_path(path)
     rows, cols = instance_of(georef, Georeference, "georef").shape
-    blocks, dtype, bands = _row_blocks(data, georef, dtype, bands, tile)
+    blocks, dtype, bands, tile = _row_blocks(data, georef, dtype, bands, tile)
+    nodata, level, threads = _geotiff_options(dtype, nodata, compression, level, threads)
     fill = 0 if nodata is None or (dtype.kind in "iu" and math.isnan(float(nodata))) else nodata
     photometric = "rgb" if bands == 3 and dtype.kind == "u" else "minisblack"
     shape = (rows, cols) + ((bands,) if bands > 1 else ())
-    kwargs = dict(compression=compression, compressionargs={"level": int(level)}) if compression else {}
+    kwargs = dict(compression=compression, compressionargs={"level": level}) if compression else {}
     targets = (path, world_file_path(path)) if world else (path,)
     with atomic_outputs(*targets) as temps:
         tifffile.imwrite(
@@ -622,7 +630,7 @@ def write_geotiff(
             metadata=None,
             software="photolib",
             extratags=geotiff_tags(georef, nodata),
-            maxworkers=max(1, int(threads)),
+            maxworkers=threads,
             **kwargs,
         )
         if world:
@@ -630,14 +638,38 @@ def write_geotiff(
     return path
 
 
+def _geotiff_options(
+    dtype: np.dtype, nodata: object, compression: object, level: object, threads: object
+) -> tuple[float | None, int, int]:
+    """:func:`write_geotiff`'s nodata (a value of ``dtype``; NaN for floats or ignored for integers), level, threads."""
+    if compression is not None:
+        choice(compression, "compression", ("zlib",))
+    level = positive_int(level, "level")
+    if level > 9:
+        raise InputError(f"level must be a zlib level 1 (fast) .. 9 (small), got {level}")
+    threads = positive_int(threads, "threads")
+    if nodata is None:
+        return None, level, threads
+    v = number(nodata, "nodata", text=False)
+    if dtype.kind in "iu" and not math.isnan(v):
+        info = np.iinfo(dtype)
+        if not (math.isfinite(v) and v == int(v) and info.min <= v <= info.max):
+            raise InputError(
+                f"nodata {shorten(nodata)} is not a value of the sample type {dtype} ({info.min}..{info.max})"
+            )
+    elif dtype.kind == "f" and math.isfinite(v) and abs(v) > np.finfo(dtype).max:
+        raise InputError(f"nodata {shorten(nodata)} is beyond the range of the sample type {dtype}")
+    return v, level, threads
+
+
 def _row_blocks(
     data: np.ndarray | Iterable[np.ndarray], georef: Georeference, dtype: object, bands: object, tile: int
-) -> tuple[Iterable[np.ndarray], np.dtype, int]:
-    """The row blocks, sample type and band count of :func:`write_geotiff`'s input, checked."""
+) -> tuple[Iterable[np.ndarray], np.dtype, int, int]:
+    """The row blocks, sample type, band count and tile size of :func:`write_geotiff`'s input, checked."""
     rows, cols = georef.shape
     tile = positive_int(tile, "tile", unit="px")
-    if tile % 16:
-        raise InputError(f"tile size must be a multiple of 16 px, got {tile}")
+    if tile % 16 or tile > _MAX_TILE:
+        raise InputError(f"tile size must be a multiple of 16 px up to {_MAX_TILE} px, got {tile}")
     if isinstance(data, np.ndarray):
         if data.ndim not in (2, 3) or data.shape[:2] != (rows, cols):
             raise InputError(
@@ -660,9 +692,11 @@ def _row_blocks(
         except TypeError:
             raise InputError(f"write_geotiff: dtype {shorten(dtype)} is not a NumPy sample type") from None
         bands, blocks = positive_int(bands, "bands"), data
+        if bands > _MAX_SAMPLES:
+            raise InputError(f"a TIFF holds at most {_MAX_SAMPLES} bands, got {bands}")
     if dtype.type not in IMAGE_DTYPES and dtype.kind not in "iuf":
         raise InputError(f"unsupported sample type {dtype}")
-    return blocks, dtype, bands
+    return blocks, dtype, bands, tile
 
 
 def read_geotiff(path: PathLike, *, max_bytes: int | None = None) -> GeoRaster:
@@ -685,7 +719,7 @@ def read_geotiff(path: PathLike, *, max_bytes: int | None = None) -> GeoRaster:
     RasterFormatError
         Missing or unsupported georeference.
     """
-    path = Path(path)
+    path = file_path(path, error=ImageFileError)
     if not path.is_file():
         raise ImageFileError(f"raster file not found: '{path}'")
     tags, data = read_tiff(path, f"raster '{path}'", max_bytes=max_bytes)

@@ -73,6 +73,35 @@ def test_write_geotiff_into_a_missing_folder(tmp_path):
 
 
 @pytest.mark.parametrize(
+    "options, message",
+    [
+        (dict(nodata=-1), r"nodata -1 is not a value of the sample type uint8 \(0\.\.255\)"),
+        (dict(nodata="0"), "nodata must be a number, got the text '0'"),
+        (dict(level=10), "level must be a zlib level 1"),
+        (dict(threads=math.nan), "threads must be a positive whole number, got nan"),
+        (dict(compression="lzw"), "compression must be one of 'zlib'"),
+        (dict(tile=17), "tile size must be a multiple of 16 px"),
+        (dict(data=[1, 2]), r"row block of shape \(\) does not match|give dtype and bands"),
+    ],
+)
+def test_write_geotiff_options_are_checked(tmp_path, options, message):
+    data = options.pop("data", np.zeros((3, 4), np.uint8))
+    with pytest.raises(InputError, match=message):
+        write_geotiff(tmp_path / "a.tif", data, GEOREF, **options)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("path", [None, 3.0, b"a.tif"])
+def test_paths_must_be_paths(tmp_path, path):
+    with pytest.raises(InputError, match="must be a file path"):
+        write_geotiff(path, np.zeros((3, 4), np.uint8), GEOREF)
+    with pytest.raises(InputError, match="must be a file path"):
+        read_image(path)
+    with pytest.raises(InputError, match=r"cannot write '.*': it is a folder"):
+        write_geotiff(tmp_path, np.zeros((3, 4), np.uint8), GEOREF)
+
+
+@pytest.mark.parametrize(
     "photo, sensor, message",
     [(LECTURE_PHOTO, None, "sensor must be a photolib Sensor"), (None, SMALL_SENSOR, "photo must be a photolib Photo")],
 )
