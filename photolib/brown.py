@@ -38,6 +38,7 @@ import numpy as np
 
 from ._checks import choice, json_number, positive_int, positive_number
 from ._generated import distortion as _gen
+from .camera_matrix import NOMINAL_PIXEL_SIZE_MM
 from .distortion import LensKind, LensModel
 from .errors import InputError
 from .orientation import Camera
@@ -133,8 +134,8 @@ def from_opensfm(
     width_px, height_px : int
         Size of the images, pixels.
     pixel_size : float, optional
-        Pixel side, mm.  Without it, lengths are in units of the larger image side (then f =
-        focal, x0 = c_x, y0 = -c_y "mm"); see :func:`~photolib.camera_matrix.camera_from_matrix`.
+        Pixel side, mm: the camera's real one where known (EXIF, a camera table). Without it, the
+        stated nominal :data:`~photolib.camera_matrix.NOMINAL_PIXEL_SIZE_MM`; the rays do not depend on it.
     name : str
         The camera's name.
 
@@ -178,7 +179,7 @@ def from_opensfm(
             "focal length (square pixels)"
         )
     s = max(W, H)
-    p = 1.0 / s if pixel_size is None else positive_number(pixel_size, "pixel_size", unit="mm")
+    p = NOMINAL_PIXEL_SIZE_MM if pixel_size is None else positive_number(pixel_size, "pixel_size", unit="mm")
     unit = s * p  # mm per OpenSfM unit; to_opensfm divides by the same product
     cam = Camera(v["c_x"] * unit, 0.0 - v["c_y"] * unit, v["focal_x"] * unit, name=name)
     sensor = Sensor(W, H, p, name=name)

@@ -22,7 +22,11 @@ from .errors import InputError
 from .orientation import Camera
 from .sensor import Sensor
 
-__all__ = ["camera_from_matrix", "opencv_vector"]
+__all__ = ["NOMINAL_PIXEL_SIZE_MM", "camera_from_matrix", "opencv_vector"]
+
+#: The pixel side (mm) assumed for a camera known only in pixels or in OpenSfM's normalised units, when
+#: neither the file nor the caller gives the real one: 5 micrometres, a typical drone or phone sensor's order.
+NOMINAL_PIXEL_SIZE_MM = 0.005
 
 
 def camera_from_matrix(
@@ -39,9 +43,9 @@ def camera_from_matrix(
     width_px, height_px : int
         Image size, pixels.
     pixel_size : float, optional
-        Pixel side, mm.  Without it, lengths are in units of the image's larger side (OpenSfM's
-        and orthority's normalised convention: pixel_size = 1 / max(W, H)); the geometry only
-        depends on ratios such as x / f, so any consistent unit gives the same rays.
+        Pixel side, mm.  Without it, the stated nominal :data:`NOMINAL_PIXEL_SIZE_MM` (the geometry
+        only depends on ratios such as x / f, so any consistent pixel size gives the same rays; photo
+        coordinates are then "nominal millimetres").
     name : str
         Camera name for messages.
 
@@ -72,7 +76,7 @@ def camera_from_matrix(
             f"camera matrix K must be [[f, 0, c_x], [0, f, c_y], [0, 0, 1]] with one f > 0 (square pixels, no "
             f"skew); got f_x = {fx}, f_y = {fy}, skew = {skew}"
         )
-    p = 1.0 / max(W, H) if pixel_size is None else positive_number(pixel_size, "pixel_size", unit="mm")
+    p = NOMINAL_PIXEL_SIZE_MM if pixel_size is None else positive_number(pixel_size, "pixel_size", unit="mm")
     camera = Camera(((K[0, 2] - (W - 1) / 2) * p), (((H - 1) / 2 - K[1, 2]) * p), fx * p, name=name)
     return camera, Sensor(W, H, p, name=name)
 

@@ -23,6 +23,8 @@ from photolib.sensor import Sensor, fiducial_transformation
 ROOT = Path(__file__).resolve().parents[1]
 RECONSTRUCTION = ROOT / "data" / "odm" / "opensfm" / "reconstruction.json"
 W, H = 1368, 912
+#: A 100 x 100 px camera of focal length 1000 px (5 mm at the nominal pixel size), for the refusals.
+K100 = [[1000.0, 0.0, 49.5], [0.0, 1000.0, 49.5], [0.0, 0.0, 1.0]]
 
 
 # --------------------------------------------------------------------------- independent reference (OpenCV docs)
@@ -141,7 +143,8 @@ def test_zero_coefficients_are_the_sensor(odm):
     r, c = frame_grid(plain, 31, 41)
     x, y = plain.pixel_to_photo(r, c)
     xs, ys = odm.sensor.pixel_to_photo(r, c)
-    assert np.abs(x - xs).max() < 1e-15 and np.abs(y - ys).max() < 1e-15
+    tol = 4 * np.finfo(float).eps * odm.sensor.pixel_size * max(odm.sensor.shape)  # rounding of mm coordinates
+    assert np.abs(x - xs).max() < tol and np.abs(y - ys).max() < tol
     assert plain.undistort_points(*plain.pixel_to_normalised(r, c)).max_iterations == 0
 
 
@@ -363,9 +366,9 @@ def test_opensfm_missing_key():
         (lambda c, s: BrownConrady(c, s, k1=float("nan")), "k1 must be a finite number"),
         (lambda c, s: RationalModel(c, s, k6="x"), "k6 must be a finite number"),
         (lambda c, s: Perspective(c, s, k3=0.1), "perspective form has k1 and k2 only"),
-        (lambda c, s: BrownConrady.from_opencv(np.eye(3), [0.1, 0, 0], 100, 100), "must have 4 or 5 values, got 3"),
-        (lambda c, s: RationalModel.from_opencv(np.eye(3), [0.1] * 5, 100, 100), "must have 8 values, got 5"),
-        (lambda c, s: FisheyeModel.from_opencv(np.eye(3), [0.1, np.nan, 0, 0], 100, 100), "NaN or infinite"),
+        (lambda c, s: BrownConrady.from_opencv(K100, [0.1, 0, 0], 100, 100), "must have 4 or 5 values, got 3"),
+        (lambda c, s: RationalModel.from_opencv(K100, [0.1] * 5, 100, 100), "must have 8 values, got 5"),
+        (lambda c, s: FisheyeModel.from_opencv(K100, [0.1, np.nan, 0, 0], 100, 100), "NaN or infinite"),
         (lambda c, s: BrownConrady.from_opencv([[1, 0, 0], [0, 2, 0], [0, 0, 1]], [0] * 5, 10, 10), "one f > 0"),
         (lambda c, s: RadialTable(c, s, radius_mm=(10, 20), distortion_um=(1,)), "radius_mm has 2 values"),
         (lambda c, s: RadialTable(c, s, radius_mm=(20, 10), distortion_um=(1, 2)), "strictly increasing"),
@@ -409,8 +412,11 @@ def test_registry_and_files(odm):
 
 
 def test_camera_from_matrix_default_unit():
+    from photolib.camera_matrix import NOMINAL_PIXEL_SIZE_MM
+
     cam, sensor = camera_from_matrix([[911.7, 0, 683.5], [0, 911.7, 455.5], [0, 0, 1]], W, H)
-    assert sensor.pixel_size == 1 / W and cam.f == pytest.approx(911.7 / W) and cam.x0 == cam.y0 == 0
+    assert sensor.pixel_size == NOMINAL_PIXEL_SIZE_MM and cam.x0 == cam.y0 == 0
+    assert cam.f == pytest.approx(911.7 * NOMINAL_PIXEL_SIZE_MM)  # mm, above the 1 mm plausibility limit
 
 
 def test_sensor_and_lens_models_share_the_pixel_geometry(odm):
