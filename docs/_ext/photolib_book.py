@@ -12,11 +12,17 @@
   :mod:`photolib.workbook`.  Both follow the code, so a name added to ``__all__`` or a module
   moved needs no edit here.  Each section has a label for links from other pages: ``api-`` and
   the module path after ``photolib.``, dots and underscores as hyphens (``api-dlt-resection``, ``api-workbook-scene``).
+- The book shows a lesson as a reader needs it: nbval's ``# NBVAL_...`` markers are taken out of
+  the code, a check cell's bare score (``5.0``) is labelled (``score: 5.0 of 5``), and the student
+  edition keeps the outputs of the data cells that an exercise's task refers to.
+- ``-D language=fa`` (the Persian edition, catalogues in ``docs/locales``) makes the pages right
+  to left: ``<html lang="fa" dir="rtl">`` and ``_static/fa.css``.
 - The docstrings are written to be read as plain text too, where ``|w|`` is an absolute value;
   reStructuredText would take it for a substitution.  :func:`escape_bars` escapes those bars
   (outside literals, literal blocks, directives and doctests) after numpydoc has done its work.
 """
 
+import ast
 import importlib
 import inspect
 import os
@@ -58,20 +64,93 @@ def lesson_path(text: str, root: str, student: bool = False) -> Path:
     return copy if student and copy.exists() else path
 
 
+def _nbgrader(cell) -> dict:
+    return cell.get("metadata", {}).get("nbgrader", {})
+
+
+def _names(source: str) -> tuple[set[str], set[str]]:
+    """(names a cell's code reads, names it binds); IPython magics and shell lines are left out."""
+    code = "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
+    try:
+        tree = ast.parse(code)
+    except SyntaxError:
+        return {"<unparsable>"}, set()
+    read, bound = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (read if isinstance(node.ctx, ast.Load) else bound).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            bound.add(node.name)
+        elif isinstance(node, ast.alias):
+            bound.add((node.asname or node.name).split(".")[0])
+    return read, bound
+
+
 def _restore_lesson_outputs(copy: nbformat.NotebookNode, solution: nbformat.NotebookNode) -> None:
-    """Give a student copy the solution's outputs of the lesson cells before its first exercise.
+    """Give a student copy the solution's outputs of the lesson cells and of the exercises' data cells.
 
     A student copy has no outputs at all (as nbgrader releases it), which leaves a book page without
     its figures. The cells before the first exercise are the lesson itself, the same source in both
-    notebooks: their outputs are what a student gets by running them. From the first exercise cell
-    on, nothing is restored (a later cell may show a solution's values).
+    notebooks: their outputs are what a student gets by running them. After that, only the data cells
+    of a later exercise's task are restored: a plain cell (no exercise cell) between the previous
+    exercise's check and the next solution, whose code reads no name that a solution cell (or a cell
+    using one) binds, prints the data the task refers to (photo 2's orientation, the pixel to follow).
+    Any other cell may show a solution's values and keeps no output.
     """
-    for mine, theirs in zip(copy.cells, solution.cells):
-        if theirs.get("metadata", {}).get("nbgrader", {}).get("solution", False):
-            break
-        if mine.cell_type == "code" and mine.source == theirs.source:
+    tainted: set[str] = set()  # names bound by solutions and by the cells that use them
+    exercise_started = False
+    for index, (mine, theirs) in enumerate(zip(copy.cells, solution.cells)):
+        grader = _nbgrader(theirs)
+        if theirs.cell_type != "code":
+            continue
+        read, bound = _names(theirs.source)
+        if grader.get("solution", False):
+            exercise_started = True
+            tainted |= bound
+            continue
+        if (read - bound) & tainted:  # (a name the cell binds itself is its own)
+            tainted |= bound
+            continue
+        later = solution.cells[index + 1 :]
+        before_task = any(_nbgrader(c).get("solution", False) for c in later if c.cell_type == "code")
+        restore = not exercise_started or (not grader and before_task and _feeds_next_solution(later))
+        if restore and mine.cell_type == "code" and mine.source == theirs.source:
             mine.outputs = theirs.outputs
             mine.execution_count = theirs.execution_count
+
+
+def _feeds_next_solution(later: list) -> bool:
+    """True when no exercise check comes before the next solution cell (the cell belongs to that task)."""
+    for cell in later:
+        grader = _nbgrader(cell)
+        if grader.get("solution", False):
+            return True
+        if grader.get("grade", False):
+            return False
+    return False
+
+
+_NBVAL_MARKER = re.compile(r"^[ \t]*# ?NBVAL_[A-Z_]+[ \t]*\n?", re.MULTILINE)
+_BARE_NUMBER = re.compile(r"[0-9]+(\.[0-9]+)?")
+
+
+def tidy_for_reading(notebook: nbformat.NotebookNode) -> None:
+    """What a book page shows of a notebook, in place: no nbval markers, labelled scores.
+
+    A check cell's last line is ``report.score(points)``, whose value (a bare ``5.0``) nbgrader reads;
+    in the book it reads ``score: 5.0 of 5``, with the points of the cell's nbgrader metadata.
+    """
+    for cell in notebook.cells:
+        if cell.cell_type != "code":
+            continue
+        cell.source = _NBVAL_MARKER.sub("", cell.source)
+        points = _nbgrader(cell).get("points")
+        if not _nbgrader(cell).get("grade", False) or points is None:
+            continue
+        for output in cell.get("outputs", []):
+            text = output.get("data", {}).get("text/plain") if output.get("output_type") == "execute_result" else None
+            if isinstance(text, str) and _BARE_NUMBER.fullmatch(text.strip()):
+                output["data"]["text/plain"] = f"score: {text.strip()} of {points:g}"
 
 
 def read_notebook_link(text: str, root: str, student: bool = False) -> nbformat.NotebookNode:
@@ -86,6 +165,7 @@ def read_notebook_link(text: str, root: str, student: bool = False) -> nbformat.
     notebook = nbformat.read(path, as_version=4)
     if path.parent.name == "exercises":
         _restore_lesson_outputs(notebook, nbformat.read(Path(root) / text.strip(), as_version=4))
+    tidy_for_reading(notebook)
     for cell in notebook.cells:
         if cell.cell_type == "markdown":
             cell.source = _NOTEBOOK_LINK.sub(r"](\1" + LINK_SUFFIX + r"\2)", cell.source)

@@ -14,7 +14,16 @@ from matplotlib.axes import Axes
 
 from photolib import DEM, Georeference, Project, image_footprint
 
-__all__ = ["extent", "ground_axes", "hillshade", "plot_hillshade", "plot_footprints", "plot_matches", "plot_on_dem"]
+__all__ = [
+    "extent",
+    "ground_axes",
+    "hillshade",
+    "plot_hillshade",
+    "plot_footprints",
+    "plot_matches",
+    "plot_on_dem",
+    "where_in_photos",
+]
 
 
 def extent(georef: Georeference) -> tuple[float, float, float, float]:
@@ -78,6 +87,30 @@ def plot_matches(
         ax.set_title(f"photo {name}", fontsize=9)
         ax.set_axis_off()
     axes[0].legend(fontsize=7, loc="lower left", framealpha=0.9)
+
+
+def where_in_photos(names: Sequence[str], pixels: Sequence[np.ndarray], shape: tuple[int, int]) -> str:
+    """Where points lie in each photo, said from their pixels: the columns and rows they span.
+
+    ``pixels`` holds (row, col) per photo, shape (k, 2) each; ``shape`` is the photos' (rows, cols).
+    A span of more than 90 % of the rows or columns is called "all rows" or "all columns".
+
+    Examples
+    --------
+    >>> where_in_photos(["a"], [np.array([[5.0, 420.0], [1100.0, 630.0]])], (1152, 640))
+    'columns 420-630 of a (the right side), all rows'
+    """
+    parts, all_rows, all_cols = [], True, True
+    for name, px in zip(names, pixels, strict=True):
+        (r0, c0), (r1, c1) = np.min(px, axis=0), np.max(px, axis=0)
+        all_rows &= bool(r1 - r0 > 0.9 * shape[0])
+        all_cols &= bool(c1 - c0 > 0.9 * shape[1])
+        side = "left" if c1 < shape[1] / 2 else "right" if c0 > shape[1] / 2 else "middle"
+        if c1 - c0 > 0.9 * shape[1]:
+            parts.append(f"rows {r0:.0f}-{r1:.0f} of {name}")
+        else:
+            parts.append(f"columns {c0:.0f}-{c1:.0f} of {name} (the {side} side)")
+    return ", ".join(parts) + (", all rows" if all_rows else ", all columns" if all_cols else "")
 
 
 def plot_on_dem(
