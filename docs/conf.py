@@ -11,7 +11,12 @@ root; :mod:`photolib_book` (in ``docs/_ext``) reads the notebook itself, so noth
 The student copies in ``notebooks/exercises/`` have no link file of their own: built with
 ``-t student`` (``sphinx -W -b html -t student docs docs/_build/student``), the book shows each
 lesson's student copy instead, the edition to give students (no solutions; outputs only up to
-the first exercise).
+the first exercise, and the data a later exercise's task prints).
+
+The Persian edition is the same book with the translations of ``docs/locales/fa/LC_MESSAGES``
+(``-D language=fa``, right to left; see ``docs/locales/README.md``):
+
+    .venv/bin/python -m sphinx -W -b html -D language=fa docs docs/_build/fa
 """
 
 import sys
@@ -26,7 +31,17 @@ import photolib  # noqa: E402
 project = "photolib"
 author = "the photolib authors"
 version = release = photolib.__version__
-language = "en"
+language = "en"  # the source language; -D language=fa builds the Persian edition
+
+# ----------------------------------------------------------------------------- translations (gettext)
+# One catalogue per page (docs/locales/fa/LC_MESSAGES/lessons/00_guide.po, index.po, ...), made from
+# the English pages by `python -m photolib.workbook.translate update`; `sphinx -b gettext` alone
+# writes the templates (.pot) of every page, the API pages included, which are not translated.
+locale_dirs = ["locales/"]
+gettext_compact = False
+gettext_uuid = False
+gettext_location = False  # no line numbers in the catalogues: a change above a message does not touch it
+gettext_last_translator = "the photolib authors"
 
 extensions = [
     "myst_nb",
@@ -38,7 +53,7 @@ extensions = [
     "photolib_book",
 ]
 
-exclude_patterns = ["_build", "_ext", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints"]
+exclude_patterns = ["_build", "_ext", "locales", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints"]
 templates_path = []
 
 # ----------------------------------------------------------------------------- notebooks (myst-nb)
@@ -49,6 +64,7 @@ nb_custom_formats = {
 }
 nb_merge_streams = True  # one block per cell for consecutive print() output
 myst_enable_extensions = ["dollarmath", "amsmath"]
+myst_heading_anchors = 2  # links to a section of a page: readme.md#the-book
 # no scripts from a CDN: a page with a widget shows its stored static outputs, nothing is loaded from the network
 nb_ipywidgets_js = {}
 
@@ -64,7 +80,8 @@ numpydoc_xref_param_type = False
 html_theme = "sphinx_book_theme"
 html_title = "photolib — space intersection workbook" + (" (student edition)" if STUDENT_EDITION else "")
 html_static_path = ["_static"]
-html_css_files = ["rtl.css"]
+html_css_files = ["rtl.css", "book.css"]  # (the Persian edition adds fa.css: photolib_book)
+html_js_files = ["search-offline.js"]
 html_last_updated_fmt = None
 html_show_copyright = False
 html_theme_options = {

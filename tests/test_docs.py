@@ -61,13 +61,59 @@ def test_lesson_pages_show_stored_outputs_and_navigation(book):
 
 
 def test_api_reference_lists_the_public_api_with_docstrings(book):
-    page = (book / "api.html").read_text(encoding="utf-8")
+    pages = sorted((book / "api").glob("api-*.html"))
+    assert len(pages) > 10, "one page per module"
+    page = "".join(p.read_text(encoding="utf-8") for p in pages)
     missing = [name for name in photolib.__all__ if f'id="photolib.{name}"' not in page]
     assert not missing, f"not in the API reference: {missing}"
     summary = inspect.getdoc(photolib.collinearity_intersection).splitlines()[0]
-    assert summary in _text(book / "api.html")
+    assert summary in _text(book / "api" / "api-intersection.html")
+    index = (book / "api.html").read_text(encoding="utf-8")
+    assert len(index) < 60_000, "the API's index is short: a table of the modules"
+    assert all(f'href="api/{p.name}' in index for p in pages), "the index links every module's page"
     workbook = (book / "workbook.html").read_text(encoding="utf-8")
     assert 'id="module-photolib.workbook.datasets"' in workbook
+
+
+def _prose(path: Path) -> str:
+    """A page's text outside math, code and cell outputs."""
+    page = path.read_text(encoding="utf-8")
+    page = re.sub(r"<(script|style|pre|code)\b.*?</\1>", " ", page, flags=re.DOTALL)
+    page = re.sub(r'<(span|div) class="math[^"]*">.*?</\1>', " ", page, flags=re.DOTALL)
+    page = re.sub(
+        r'<div class="cell_output.*?(?=<div class="cell docutils|<section|</section)', " ", page, flags=re.DOTALL
+    )
+    return html.unescape(re.sub(r"<[^>]+>", " ", page))
+
+
+def test_no_raw_tex_in_the_prose(book):
+    """Math that myst did not parse shows as raw TeX: stray $, \\frac, \\mathbf in the text."""
+    raw = []
+    for path in sorted(book.glob("lessons/*.html")) + [book / "index.html", book / "conventions.html"]:
+        text = _prose(path)
+        raw += [
+            f"{path.name}: ...{text[max(0, m.start() - 60) : m.end() + 30]}..."
+            for m in re.finditer(r"\$|\\frac|\\mathbf", text)
+        ]
+    assert not raw, raw
+
+
+def test_front_page_has_every_lesson_and_links_the_readme(book):
+    index = (book / "index.html").read_text(encoding="utf-8")
+    rows = re.findall(r"<tr.*?</tr>", index, flags=re.DOTALL)
+    for notebook in NOTEBOOKS:
+        assert any(f'href="lessons/{notebook.stem}.html"' in row for row in rows), (
+            f"no row of the lecture map: {notebook.stem}"
+        )
+    assert 'href="readme.html#the-book"' in index
+    assert (book / "readme.html").is_file()
+
+
+def test_book_css_wraps_code_and_cues_wide_math(book):
+    css = (book / "_static" / "book.css").read_text(encoding="utf-8")
+    assert "white-space: pre-wrap" in css and "overflow-x: auto" in css
+    page = (book / "lessons" / "01_rotation_and_collinearity.html").read_text(encoding="utf-8")
+    assert 'href="../_static/book.css' in page
 
 
 def test_conventions_page(book):
@@ -112,7 +158,8 @@ def test_student_edition_reads_the_student_copies():
             first = next(i for i, c in enumerate(student.cells) if "nbgrader" in c.metadata)
             code = [c for c in student.cells[:first] if c.cell_type == "code"]
             assert any(c.outputs for c in code), f"{nb.name}: the lesson keeps its outputs"
-            assert not any(c.get("outputs") for c in student.cells[first:]), f"{nb.name}: no output from an exercise on"
+            exercise = [c for c in student.cells[first:] if "nbgrader" in c.metadata]
+            assert not any(c.get("outputs") for c in exercise), f"{nb.name}: no exercise cell has an output"
         else:  # a lesson without exercises is the same in both editions
             solution = photolib_book.read_notebook_link(link, str(ROOT))
             assert text == "\n".join(c.source for c in solution.cells), nb.name

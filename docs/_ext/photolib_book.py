@@ -130,17 +130,66 @@ def _feeds_next_solution(later: list) -> bool:
     return False
 
 
+_DISPLAY_MATH = re.compile(r"^([ \t]*)\$\$\n(.*?)\n[ \t]*\$\$[ \t]*$", re.MULTILINE | re.DOTALL)
+
+
+def _top_level_splits(tex: str, separator: str) -> list[str]:
+    """``tex`` cut at each ``separator`` outside braces and environments."""
+    parts, depth, env, last, i = [], 0, 0, 0, 0
+    while i < len(tex):
+        if tex.startswith("\\begin{", i):
+            env += 1
+        elif tex.startswith("\\end{", i):
+            env -= 1
+        elif tex[i] == "{" and (i == 0 or tex[i - 1] != "\\"):
+            depth += 1
+        elif tex[i] == "}" and (i == 0 or tex[i - 1] != "\\"):
+            depth -= 1
+        elif (
+            depth == 0
+            and env == 0
+            and tex.startswith(separator, i)
+            and not tex[i + len(separator) : i + len(separator) + 1].isalpha()
+        ):
+            parts.append(tex[last:i])
+            last = i + len(separator)
+            i = last
+            continue
+        i += 1
+    return [p.strip() for p in parts + [tex[last:]] if p.strip()]
+
+
+def break_wide_equations(markdown: str) -> str:
+    r"""Display equations set side by side with ``\qquad`` or ``\quad`` stacked one per line instead.
+
+    The book's column is narrower than a Jupyter window, and MathJax 3 breaks no line by itself:
+    ``$$ A,\qquad B $$`` becomes ``$$ \begin{gathered} A,\\ B \end{gathered} $$`` in the book.
+    """
+
+    def stack(m: re.Match) -> str:
+        indent, tex = m.group(1), m.group(2)
+        lines = [part for line in _top_level_splits(tex, "\\qquad") for part in _top_level_splits(line, "\\quad")]
+        if len(lines) < 2:
+            return m.group(0)
+        body = "\\\\\n".join(lines)
+        return f"{indent}$$\n\\begin{{gathered}}\n{body}\n\\end{{gathered}}\n{indent}$$"
+
+    return _DISPLAY_MATH.sub(stack, markdown)
+
+
 _NBVAL_MARKER = re.compile(r"^[ \t]*# ?NBVAL_[A-Z_]+[ \t]*\n?", re.MULTILINE)
 _BARE_NUMBER = re.compile(r"[0-9]+(\.[0-9]+)?")
 
 
 def tidy_for_reading(notebook: nbformat.NotebookNode) -> None:
-    """What a book page shows of a notebook, in place: no nbval markers, labelled scores.
+    """What a book page shows of a notebook, in place: no nbval markers, labelled scores, stacked equations.
 
     A check cell's last line is ``report.score(points)``, whose value (a bare ``5.0``) nbgrader reads;
     in the book it reads ``score: 5.0 of 5``, with the points of the cell's nbgrader metadata.
     """
     for cell in notebook.cells:
+        if cell.cell_type == "markdown":
+            cell.source = break_wide_equations(cell.source)
         if cell.cell_type != "code":
             continue
         cell.source = _NBVAL_MARKER.sub("", cell.source)
@@ -273,23 +322,82 @@ def _object_lines(full: str, obj, module: str) -> list[str]:
     return [f".. py:data:: {name}", *options, ""] + [f"   {line}" for line in docs] + [""]
 
 
-def public_api_lines() -> list[str]:
-    """reStructuredText of ``photolib.__all__``, grouped by defining module in ``__all__`` order."""
+def public_groups() -> dict[str, list[str]]:
+    """``photolib.__all__`` grouped by defining module, in ``__all__`` order: module -> names."""
     photolib = importlib.import_module("photolib")
     groups: dict[str, list[str]] = {}
     for name in photolib.__all__:
         obj = getattr(photolib, name)
         module = obj.__module__ if inspect.isclass(obj) or inspect.isfunction(obj) else _data_module(name, obj)
         groups.setdefault(module, []).append(name)
-    lines: list[str] = []
-    for module, names in groups.items():
-        label = "api-" + module.removeprefix("photolib.").replace(".", "-").replace("_", "-")
-        lines += [f".. _{label}:", ""] + _heading(module, "-")
-        lines += [_summary(importlib.import_module(module)), ""]
-        lines += [f"Defined in ``{module}``; import them from ``photolib``: ``from photolib import {names[0]}``.", ""]
-        for name in names:
-            lines += _object_lines(f"photolib.{name}", getattr(photolib, name), module)
+    return groups
+
+
+def api_label(module: str) -> str:
+    """The label of a module's API page: ``api-`` and the path after ``photolib.``, dots and underscores as hyphens."""
+    return "api-" + module.removeprefix("photolib.").replace(".", "-").replace("_", "-")
+
+
+def module_api_lines(module: str, names: list[str] | None = None) -> list[str]:
+    """reStructuredText of the public names that ``module`` defines (documented as ``photolib.NAME``)."""
+    photolib = importlib.import_module("photolib")
+    names = public_groups()[module] if names is None else names
+    lines = [_summary(importlib.import_module(module)), ""]
+    lines += [f"Defined in ``{module}``; import them from ``photolib``: ``from photolib import {names[0]}``.", ""]
+    for name in names:
+        lines += _object_lines(f"photolib.{name}", getattr(photolib, name), module)
     return lines
+
+
+def public_api_lines() -> list[str]:
+    """reStructuredText of all of ``photolib.__all__`` on one page, one section per module."""
+    lines: list[str] = []
+    for module, names in public_groups().items():
+        lines += [f".. _{api_label(module)}:", ""] + _heading(module, "-") + module_api_lines(module, names)
+    return lines
+
+
+def api_index_lines() -> list[str]:
+    """The API's index: a table of the modules (link, summary, names) and the toctree of their pages."""
+    lines = [
+        ".. list-table::",
+        "   :header-rows: 1",
+        "   :widths: 25 75",
+        "",
+        "   * - module",
+        "     - what it holds",
+        "",
+    ]
+    for module, names in public_groups().items():
+        lines += [f"   * - :ref:`{module} <{api_label(module)}>`"]
+        lines += [f"     - {_summary(importlib.import_module(module))} ({', '.join(f'``{n}``' for n in names)})"]
+    lines += ["", ".. toctree::", "   :hidden:", ""]
+    lines += [f"   {API_FOLDER}/{api_label(module)}" for module in public_groups()]
+    return lines + [""]
+
+
+API_FOLDER = "api"
+
+
+def write_api_pages(app: Sphinx) -> None:
+    """One page per module of the public API, ``docs/api/api-MODULE.rst`` (generated, not committed).
+
+    Each page has the module's label at its top, so ``{ref}`rotation <api-rotation>``` links to it.
+    A page is rewritten only when its text changes (an incremental build re-reads only those).
+    """
+    folder = Path(app.srcdir) / API_FOLDER
+    folder.mkdir(exist_ok=True)
+    wanted = set()
+    for module in public_groups():
+        label = api_label(module)
+        text = "\n".join([f".. _{label}:", "", *_heading(module, "="), f".. photolib-api:: module {module}", ""])
+        path = folder / f"{label}.rst"
+        wanted.add(path.name)
+        if not path.exists() or path.read_text(encoding="utf-8") != text:
+            path.write_text(text, encoding="utf-8")
+    for stale in folder.glob("*.rst"):
+        if stale.name not in wanted:
+            stale.unlink()
 
 
 def workbook_api_lines() -> list[str]:
@@ -309,23 +417,69 @@ def workbook_api_lines() -> list[str]:
 
 
 class PhotolibApi(SphinxDirective):
-    """``.. photolib-api:: public`` or ``.. photolib-api:: workbook``."""
+    """``.. photolib-api:: index``, ``public``, ``module photolib.NAME`` or ``workbook``."""
 
     required_arguments = 1
+    optional_arguments = 1
 
     def run(self) -> list[nodes.Node]:
         which = self.arguments[0]
-        makers = {"public": public_api_lines, "workbook": workbook_api_lines}
-        if which not in makers:
-            raise self.error(f"photolib-api: expected one of {sorted(makers)}, got {which!r}")
+        makers = {"index": api_index_lines, "public": public_api_lines, "workbook": workbook_api_lines}
+        if which == "module" and len(self.arguments) == 2:
+            lines = module_api_lines(self.arguments[1])
+        elif which in makers:
+            lines = makers[which]()
+        else:
+            raise self.error(f"photolib-api: expected one of {sorted(makers) + ['module NAME']}, got {which!r}")
         source = self.get_source_info()[0]
-        content = StringList(makers[which](), source=source)
+        content = StringList(lines, source=source)
         section = nodes.section()
         nested_parse_with_titles(self.state, content, section)
         return section.children
 
 
+# ----------------------------------------------------------------------------- the Persian edition
+
+#: The book's title in the Persian edition.
+PERSIAN_TITLE = "photolib — کتاب کار تقاطع فضایی"
+_HTML_TAG = re.compile(r'<html\b(?![^>]*\bdir=)([^>]*\blang="fa"[^>]*)>')
+
+
+def _persian_config(app: Sphinx, config) -> None:
+    if config.language == "fa":
+        student = " (ویرایش دانشجو)" if app.tags.has("student") else ""
+        config.html_title = PERSIAN_TITLE + student
+
+
+def _persian_style(app: Sphinx) -> None:
+    if app.config.language == "fa" and app.builder.format == "html":
+        app.add_css_file("fa.css")
+
+
+def right_to_left(page: str) -> str:
+    """The page with ``dir="rtl"`` on its ``<html lang="fa">`` tag (the theme writes ``lang`` only).
+
+    >>> right_to_left('<html lang="fa" data-content_root="./">')
+    '<html lang="fa" dir="rtl" data-content_root="./">'
+    """
+    return _HTML_TAG.sub(lambda m: m.group(0).replace('lang="fa"', 'lang="fa" dir="rtl"', 1), page, count=1)
+
+
+def _persian_pages(app: Sphinx, exception: Exception | None) -> None:
+    if exception is not None or app.config.language != "fa" or app.builder.format != "html":
+        return
+    for path in Path(app.outdir).rglob("*.html"):
+        page = path.read_text(encoding="utf-8")
+        rtl = right_to_left(page)
+        if rtl != page:
+            path.write_text(rtl, encoding="utf-8")
+
+
 def setup(app: Sphinx) -> dict:
+    app.connect("config-inited", _persian_config)
+    app.connect("builder-inited", _persian_style)
+    app.connect("builder-inited", write_api_pages)
+    app.connect("build-finished", _persian_pages)
     app.connect("source-read", _note_notebook)
     app.connect("autodoc-process-docstring", _escape_docstring_bars, priority=900)  # after numpydoc
     app.connect("builder-inited", _check_every_lesson_linked)
