@@ -14,7 +14,14 @@
 - :mod:`~photolib.workbook.interactive`: the B/H explorer of notebook 04 (ipywidgets) and its
   static figure;
 - :mod:`~photolib.workbook.gcp_scene`: the ground control points of notebook 08;
-- :mod:`~photolib.workbook.ngi`: the real NGI photos of notebook 09 and their cached tie points.
+- :mod:`~photolib.workbook.ngi`: the real NGI photos of notebook 09 and their cached tie points;
+- :mod:`~photolib.workbook.translate`: the Persian edition's catalogues and notebooks
+  (``python -m photolib.workbook.translate [--check]``); :func:`set_language` chooses the language
+  of the workbook's messages (:mod:`~photolib.workbook.language`).
 
 The library never imports this package; this package builds on the library.
 """
+
+from .language import language, set_language
+
+__all__ = ["language", "set_language"]
