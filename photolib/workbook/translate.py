@@ -164,7 +164,7 @@ def glossary_terms(guide: str | Path = NOTEBOOK_DIR / "00_guide.ipynb") -> list[
 
 def _terms_missing(msgid: str, msgstr: str, terms: list[tuple[str, str]]) -> list[str]:
     """The glossary terms of the English message that its translation does not render the glossary's way."""
-    english = _ENGLISH_SPAN.sub(" ", _MATH.sub(" ", _CODE.sub(" ", msgid)))
+    english = _ENGLISH_SPAN.sub(" ", _MATH.sub(" ", _CODE.sub(" ", _ROLE.sub(" ", msgid))))
     taken: list[tuple[int, int]] = []
     persian = _normal(msgstr)
     missing = []
@@ -283,6 +283,11 @@ def _lesson_notebooks() -> list[tuple[str, Path]]:
     return out
 
 
+def _as_notebook_links(text: str) -> str:
+    """A message as the notebook has it: the book's links to a lesson (``NAME.nblink``) as ``NAME.ipynb``."""
+    return re.sub(r"\]\(([^()\s/#]+)\.nblink(#[^()\s]*)?\)", r"](\1.ipynb\2)", text)
+
+
 def write_notebooks(check: bool = False) -> list[str]:
     """Write (or, with ``check``, compare) ``notebooks/fa/`` for the translated lessons; the stale ones' names."""
     import nbformat
@@ -291,7 +296,11 @@ def write_notebooks(check: bool = False) -> list[str]:
     PERSIAN_NOTEBOOK_DIR.mkdir(exist_ok=True)
     wanted = set()
     for page, english in _lesson_notebooks():
-        messages = {_message_key(m): s for m, s, fuzzy in read_messages(page) if s.strip() and not fuzzy}
+        messages = {
+            _message_key(_as_notebook_links(m)): _as_notebook_links(s)
+            for m, s, fuzzy in read_messages(page)
+            if s.strip() and not fuzzy
+        }
         notebook = nbformat.read(english, as_version=4)
         persian = translate_notebook(notebook, messages)
         persian.metadata["photolib"] = {"language": LANGUAGE, "translated_from": f"notebooks/{english.name}"}
