@@ -260,13 +260,20 @@ def translate_markdown(source: str, messages: dict[str, str]) -> str:
 
 
 def translate_notebook(notebook, messages: dict[str, str]):
-    """The Persian notebook: :data:`FIRST_CELL` first, markdown translated, code and outputs unchanged."""
+    """The Persian notebook: :data:`FIRST_CELL` first, markdown translated, code and outputs unchanged.
+
+    A translated markdown cell is wrapped in ``<div dir="rtl" lang="fa">`` so that Jupyter lays it out
+    right to left (``jupyter/custom/custom.css`` keeps its code and math left to right).
+    """
     import nbformat
 
     nb = copy.deepcopy(notebook)
     for cell in nb.cells:
         if cell.cell_type == "markdown":
-            cell.source = translate_markdown(cell.source, messages)
+            translated = translate_markdown(cell.source, messages)
+            if translated != cell.source:  # right to left in Jupyter (the markdown inside is still parsed)
+                translated = f'<div dir="rtl" lang="{LANGUAGE}">\n\n{translated}\n\n</div>'
+            cell.source = translated
     first = nbformat.v4.new_code_cell(FIRST_CELL)
     first.id = "set-language-fa"
     first.metadata = {"tags": ["set-language"]}
