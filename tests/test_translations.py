@@ -89,20 +89,25 @@ def persian_book(tmp_path_factory):
 
 
 def _article_prose(path: Path) -> str:
-    """The text of a page's article, outside code, math and cell outputs."""
+    """The text of a page's article, outside code, math, cell outputs, the toctree and names of API modules."""
     page = path.read_text(encoding="utf-8")
     page = page[page.find('<article class="bd-article"') : page.find("</article>")]
     page = re.sub(r"<(script|style|pre|code)\b.*?</\1>", " ", page, flags=re.DOTALL)
+    # the table of contents lists the other pages' titles, translated or not yet
+    page = re.sub(r'<div class="toctree-wrapper.*?</ul>\s*</div>', " ", page, flags=re.DOTALL)
     page = re.sub(r'<(span|div) class="math[^"]*">.*?</\1>', " ", page, flags=re.DOTALL)
     page = re.sub(
         r'<div class="cell_output.*?(?=<div class="cell docutils|<section|</section)', " ", page, flags=re.DOTALL
     )
     page = re.sub(r'<span dir="ltr" lang="en">.*?</span>', " ", page, flags=re.DOTALL)  # the glossary's English column
+    page = re.sub(
+        r'<a class="reference internal" href="[^"]*api/[^"]*".*?</a>', " ", page, flags=re.DOTALL
+    )  # module names
     return html.unescape(re.sub(r"<[^>]+>", " ", page))
 
 
 def test_persian_book_is_right_to_left(persian_book):
-    pages = sorted(persian_book.rglob("*.html"))
+    pages = [p for p in sorted(persian_book.rglob("*.html")) if "_static" not in p.parts]
     assert pages
     for path in pages:
         tag = re.search(r"<html\b[^>]*>", path.read_text(encoding="utf-8")).group(0)
