@@ -12,6 +12,7 @@ from .errors import (
     CriticalConfigurationError,
     DemError,
     DemFileNotFoundError,
+    DistortionFoldError,
     GeometryError,
     ImageFileError,
     ImageSizeError,
@@ -32,6 +33,15 @@ from .errors import (
 from .rotation import R1, R2, R3, angles_from_matrix, rotation_matrix
 from .orientation import Camera, Photo
 from .sensor import Sensor, fiducial_transformation
+
+# lens distortion: real cameras (one module per model, one interface)
+from .distortion import LensKind, LensModel, PixelGeometry, UndistortResult
+from .brown import BrownConrady, Perspective, from_opensfm, to_opensfm
+from .rational import RationalModel
+from .fisheye import FisheyeModel
+from .radial_table import RadialTable
+from .lenses import LENS_MODELS, lens_model, lens_model_from_dict
+from .camera_matrix import camera_from_matrix
 
 # collinearity equations (generated partials), DLT
 from .collinearity import (
@@ -61,7 +71,16 @@ from .comparison import compare_orientation
 from .grid import Georeference
 from .dem import DEM
 from .demfile import read_dem
-from .rasterfile import read_geotiff, read_image, read_world_file, world_file_path, write_geotiff, write_image
+from .rasterfile import (
+    ImageHeader,
+    image_header,
+    read_geotiff,
+    read_image,
+    read_world_file,
+    world_file_path,
+    write_geotiff,
+    write_image,
+)
 from .io import Project, load_project
 
 # monoplotting, rectification, orthophoto
@@ -100,6 +119,7 @@ __all__ = [
     "DemError",
     "OutsideDemError",
     "DemFileNotFoundError",
+    "DistortionFoldError",
     "RasterFormatError",
     "CriticalConfigurationError",
     "InsufficientControlError",
@@ -117,6 +137,22 @@ __all__ = [
     "Photo",
     "Sensor",
     "fiducial_transformation",
+    # lens distortion
+    "LensKind",
+    "LensModel",
+    "PixelGeometry",
+    "UndistortResult",
+    "BrownConrady",
+    "Perspective",
+    "from_opensfm",
+    "to_opensfm",
+    "RationalModel",
+    "FisheyeModel",
+    "RadialTable",
+    "LENS_MODELS",
+    "lens_model",
+    "lens_model_from_dict",
+    "camera_from_matrix",
     # collinearity, DLT
     "collinearity",
     "inverse_collinearity",
@@ -153,6 +189,8 @@ __all__ = [
     "read_dem",
     "Georeference",
     "read_image",
+    "image_header",
+    "ImageHeader",
     "write_image",
     "read_geotiff",
     "write_geotiff",
