@@ -13,7 +13,10 @@ such as orthority's ``ngi_xyz_opk.prj`` (``+proj=tmerc +lat_0=0 +lon_0=25 +k=1 +
 
 Anything else -- another projection, a non-metre unit, a prime meridian other than Greenwich, a
 geographic (degree) system -- is **refused** with :class:`~photolib.errors.InputError` when the
-text is parsed, before anything is computed.  A CRS written only as a citation text would be
+text is parsed, before anything is computed.  So is an EPSG code that is not a projected CRS in
+metres (``"EPSG:4326"`` is latitude and longitude in degrees, but photolib's ground coordinates
+are metres east and north; :func:`check_projected_epsg` asks PROJ through pyproj, imported only
+then, and knows the UTM zones and the common geographic codes without it).  A CRS written only as a citation text would be
 read by GDAL as an unknown engineering CRS: the output would look georeferenced but be placed
 nowhere, which is worse than a clear refusal.  Give such a system as ``EPSG:<code>``.
 
@@ -30,10 +33,15 @@ True
 Traceback (most recent call last):
 ...
 photolib.errors.InputError: crs '+proj=lcc +lat_1=33 +lat_2=45 +datum=WGS84': projection 'lcc' cannot be written to a GeoTIFF by photolib (transverse Mercator and UTM only); give the CRS as "EPSG:<code>"
+>>> parse_crs("EPSG:4326")
+Traceback (most recent call last):
+...
+photolib.errors.InputError: crs EPSG:4326 (WGS 84) is a geographic CRS, latitude and longitude in degrees, but photolib's ground coordinates are metres east and north: give the projected CRS of the coordinates, e.g. their UTM zone ("EPSG:326zz" north, "EPSG:327zz" south)
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, field, replace
@@ -41,7 +49,16 @@ from dataclasses import dataclass, field, replace
 from ._checks import epsg_code, shorten
 from .errors import InputError
 
-__all__ = ["CRS", "parse_crs", "utm_epsg", "GEOGRAPHIC", "ELLIPSOIDS", "USER_DEFINED", "parse_wkt"]
+__all__ = [
+    "CRS",
+    "parse_crs",
+    "utm_epsg",
+    "check_projected_epsg",
+    "GEOGRAPHIC",
+    "ELLIPSOIDS",
+    "USER_DEFINED",
+    "parse_wkt",
+]
 
 #: The GeoKey (and EPSG) value "user-defined"; EPSG codes are 1..32766.
 USER_DEFINED = 32767
@@ -109,6 +126,8 @@ class CRS:
     name: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
+        if self.epsg is not None:
+            check_projected_epsg(self.epsg)
         if self.method not in (None, "tmerc"):
             raise InputError(f"CRS method must be None or 'tmerc', got {shorten(self.method)}")
         if self.method is None and self.epsg is None:
@@ -151,6 +170,77 @@ class CRS:
 
     def __str__(self) -> str:
         return self.name or self.to_proj()
+
+
+def check_projected_epsg(code: object) -> int:
+    """``code`` as an int if it is the EPSG code of a projected CRS in metres, else :class:`InputError`.
+
+    The UTM zones of WGS 84, NAD83 and NAD27 and the geographic CRSs of :data:`GEOGRAPHIC` are
+    known here; any other code is looked up in PROJ's database (pyproj, imported only then; the
+    answers are cached). Refused: a geographic CRS (degrees), a geocentric, vertical or compound
+    CRS, a projected CRS in feet, a code PROJ does not know, and any code other than the UTM
+    zones when pyproj is not installed (the message says so).
+
+    Examples
+    --------
+    >>> check_projected_epsg(32639)
+    32639
+    >>> check_projected_epsg(4269)
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: crs EPSG:4269 (NAD83) is a geographic CRS, latitude and longitude in degrees, but photolib's ground coordinates are metres east and north: give the projected CRS of the coordinates, e.g. their UTM zone ("EPSG:326zz" north, "EPSG:327zz" south)
+    """
+    code = epsg_code(code, "crs EPSG code")
+    problem = _epsg_problem(code)
+    if problem is not None:
+        raise InputError(f"crs EPSG:{code} {problem}")
+    return code
+
+
+_GEOGRAPHIC_HINT = (
+    "but photolib's ground coordinates are metres east and north: give the projected CRS of the coordinates, "
+    'e.g. their UTM zone ("EPSG:326zz" north, "EPSG:327zz" south)'
+)
+
+
+@functools.lru_cache(maxsize=512)
+def _epsg_problem(code: int) -> str | None:
+    """What makes ``code`` unusable as the ground CRS (the end of a message), or None."""
+    for north, south, last in _UTM_CODES.values():
+        if any(base is not None and base < code <= base + last for base in (north, south)):
+            return None
+    for geographic, name in GEOGRAPHIC.values():
+        if code == geographic:
+            return f"({name}) is a geographic CRS, latitude and longitude in degrees, {_GEOGRAPHIC_HINT}"
+    try:
+        import pyproj  # lazily: only for codes other than the UTM zones
+    except ImportError:
+        return (
+            "cannot be checked: the package pyproj, which tells a projected CRS from a geographic one, is "
+            "not installed (python -m pip install pyproj)"
+        )
+    try:
+        crs = pyproj.CRS.from_epsg(code)
+    except Exception:  # pyproj.exceptions.CRSError: not in PROJ's database
+        return 'is not a CRS that PROJ knows: check the code (e.g. "EPSG:32735" for UTM zone 35S)'
+    return _proj_kind_problem(crs)
+
+
+def _proj_kind_problem(crs: object) -> str | None:
+    """The problem of a pyproj CRS as the ground CRS: not projected, or not in metres; None if fine."""
+    name, kind = getattr(crs, "name", "?"), str(getattr(crs, "type_name", "?"))
+    if getattr(crs, "is_geographic", False):
+        return f"({name}) is a geographic CRS, latitude and longitude in degrees, {_GEOGRAPHIC_HINT}"
+    if kind != "Projected CRS":
+        horizontal = [c for c in getattr(crs, "sub_crs_list", []) if getattr(c, "is_projected", False)]
+        code = horizontal[0].to_epsg() if horizontal else None
+        hint = f'give its horizontal part, "EPSG:{code}"' if code else "give the projected CRS of the coordinates"
+        return f"({name}) is a {kind[:1].lower() + kind[1:]}, not a projected CRS in metres: {hint}"
+    units = [(a.unit_name, a.unit_conversion_factor) for a in getattr(crs, "axis_info", [])[:2]]
+    off = [unit for unit, factor in units if abs(factor - 1.0) > 1e-12]
+    if off:
+        return f"({name}) measures in {off[0]}, but photolib's ground coordinates are metres: give a CRS in metres"
+    return None
 
 
 def _g(v: float) -> str:

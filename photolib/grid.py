@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._checks import epsg_code, number
-from .crs import CRS, parse_crs
+from .crs import CRS, check_projected_epsg, parse_crs
 from .errors import InputError
 
 __all__ = ["Georeference", "Bounds", "grid_numbers", "check_bounds", "epsg_from_crs", "crs_and_epsg"]
@@ -81,7 +81,8 @@ class Georeference:
         (rows, cols).
     epsg : int or None
         EPSG code of the projected ground system, None for a local system (or a CRS without
-        an EPSG code).
+        an EPSG code). A code that is not a projected CRS in metres is refused
+        (:func:`photolib.crs.check_projected_epsg`): ``epsg=4326`` is latitude and longitude.
     crs : CRS or str, optional
         The projected CRS (:func:`photolib.crs.parse_crs` text: ``"EPSG:n"``, PROJ or WKT); given
         an ``epsg``, ``CRS.from_epsg(epsg)``.  ``epsg`` is the CRS's EPSG code.  Not in the repr.
@@ -93,6 +94,10 @@ class Georeference:
     (100.0, 100.0, 400.0, 300.0)
     >>> g.xy_of(0, 0), g.rowcol_of(400.0, 100.0)
     ((100.5, 299.5), (199.5, 299.5))
+    >>> Georeference(100.5, 299.5, 1.0, (200, 300), epsg=4326)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: crs EPSG:4326 (WGS 84) is a geographic CRS, latitude and longitude in degrees, ...
     """
 
     x_origin: float
@@ -269,7 +274,8 @@ def epsg_from_crs(crs: str | None) -> int | None:
     Raises
     ------
     InputError
-        For anything but ``EPSG:<code>``.
+        For anything but ``EPSG:<code>`` of a projected CRS in metres
+        (:func:`photolib.crs.check_projected_epsg`: ``"EPSG:4326"`` is refused).
 
     Examples
     --------
@@ -281,7 +287,7 @@ def epsg_from_crs(crs: str | None) -> int | None:
     m = re.fullmatch(r"\s*EPSG:(\d{1,5})\s*", str(crs), flags=re.IGNORECASE)
     if not m:
         raise InputError(f'crs {crs!r} cannot be written to a GeoTIFF: give it as "EPSG:<code>", e.g. "EPSG:32639"')
-    return epsg_code(int(m.group(1)), "crs EPSG code")
+    return check_projected_epsg(int(m.group(1)))
 
 
 def check_bounds(bounds: object) -> Bounds:
