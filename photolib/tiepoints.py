@@ -6,7 +6,7 @@
    would contain two different keypoints of one photo is dropped), the pixels converted to
    photo coordinates (mm) with the camera's :class:`~photolib.sensor.Sensor`.
 2. :func:`write_tie_points`: a project file whose ``"points"`` are the tracks
-   (``python -m photolib intersect ties.json`` takes it as it is).
+   (``python -m photolib intersect ties.json`` takes it as it is), written atomically.
 3. :func:`intersect_tracks`: every track intersected by
    :func:`~photolib.intersection.collinearity_intersection` (2-4 rays each, with sigma0,
    precision and data snooping), the tracks grouped by their set of photos.
@@ -34,6 +34,7 @@ pixel) 100 m apart, cut from one textured ground image:
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
@@ -44,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from ._checks import positive_number
+from .atomic import atomic_outputs
 from .errors import GeometryError, InputError, ProjectFileError
 from .intersection import CollinearityIntersection, collinearity_intersection
 from .io import EO_KEYS, Project
@@ -70,6 +72,7 @@ __all__ = [
     "build_tracks",
     "find_tie_points",
     "tie_point_project",
+    "tie_point_text",
     "write_tie_points",
     "intersect_tracks",
 ]
@@ -436,13 +439,29 @@ def tie_point_project(project: Project, ties: TiePoints, *, title: str | None = 
     return doc
 
 
+def tie_point_text(project: Project, ties: TiePoints, *, title: str | None = None) -> str:
+    """:func:`tie_point_project` as the text of a JSON project file, one point per line.
+
+    See :func:`write_tie_points`, which writes it atomically.
+    """
+    doc = tie_point_project(project, ties, title=title)
+    points = doc.pop("points")
+    head = json.dumps(doc, indent=1)[:-2]  # without the closing "\n}"
+    lines = [f" {json.dumps(pid)}: {json.dumps(obs)}" for pid, obs in points.items()]
+    return head + ',\n "points": {\n' + ",\n".join(lines) + "\n }\n}\n"
+
+
 def write_tie_points(path: str | Path, project: Project, ties: TiePoints, *, title: str | None = None) -> Path:
-    """Write :func:`tie_point_project` to a JSON project file, one point per line.
+    """Write :func:`tie_point_project` to a JSON project file, one point per line, atomically.
+
+    The text goes into a temporary file beside ``path`` that replaces it only when complete
+    (:func:`photolib.atomic.atomic_outputs`): a full disk or a file size limit leaves an earlier
+    file at ``path`` as it was, never a truncated one.
 
     Parameters
     ----------
     path : str or Path
-        The file to write (replaced if it exists).
+        The file to write (replaced if it exists; through a symbolic link, the file it points to).
     project, ties, title
         See :func:`tie_point_project`.
 
@@ -454,15 +473,13 @@ def write_tie_points(path: str | Path, project: Project, ties: TiePoints, *, tit
     Raises
     ------
     InputError
-        The file cannot be written.
+        The file cannot be written (nothing at ``path`` changed).
     """
-    doc = tie_point_project(project, ties, title=title)
-    points = doc.pop("points")
-    head = json.dumps(doc, indent=1)[:-2]  # without the closing "\n}"
-    lines = [f" {json.dumps(pid)}: {json.dumps(obs)}" for pid, obs in points.items()]
+    text = tie_point_text(project, ties, title=title)
     path = Path(path)
     try:
-        path.write_text(head + ',\n "points": {\n' + ",\n".join(lines) + "\n }\n}\n", encoding="utf-8")
+        with atomic_outputs(os.path.realpath(path)) as (tmp,):
+            tmp.write_text(text, encoding="utf-8")
     except OSError as e:
         raise InputError(f"cannot write the tie points to '{path}': {e.strerror or e}") from None
     return path
