@@ -75,9 +75,11 @@ __all__ = [
     "NO_PHOTO",
     "Mosaic",
     "OrthoDifference",
+    "mosaic_extent",
     "mosaic_grid",
     "off_nadir_tangent",
     "seam_choice",
+    "image_kind",
     "mosaic",
     "tile_rows",
     "ortho_difference",
@@ -170,6 +172,47 @@ class OrthoDifference:
 # ----------------------------------------------------------------------------- the grid and the rule
 
 
+def mosaic_extent(
+    project: Project,
+    photo_ids: Sequence[str],
+    dem: DEM,
+    *,
+    gsd: float | None = None,
+    bounds: Bounds | None = None,
+) -> tuple[Bounds, float]:
+    """The area and the cell size of a mosaic's grid (:func:`mosaic_grid`), before the grid is made.
+
+    For a caller that checks the grid's size first: ``(xmin, ymin, xmax, ymax)`` (``bounds`` as
+    given, or the footprints' bounding box cut to the DEM) and the cell size, m.
+
+    Raises
+    ------
+    InputError
+        No photo's footprint reaches the DEM (and no ``bounds``), a bad ``gsd`` or ``bounds``.
+    """
+    instance_of(dem, DEM)
+    photos = [(project.photo(p), project.sensor(p)) for p in photo_ids]
+    if gsd is None:
+        gsd = min(nominal_gsd(ph, s, min(dem.mean_height, ph.Z0 - 1.0)) for ph, s in photos)
+    gsd = positive_number(gsd, "gsd", unit="m")
+    if bounds is None:
+        edges = []
+        for ph, s in photos:
+            points, status = footprint_on_dem(ph, s, dem)
+            edges.append(points[status == "ok"])
+        edge = np.concatenate(edges)
+        if edge.size == 0:
+            raise InputError("no photo's footprint reaches the DEM: give bounds, or check the orientation and the DEM")
+        xmin, ymin, xmax, ymax = dem.valid_bounds
+        bounds = (
+            max(edge[:, 0].min(), xmin),
+            max(edge[:, 1].min(), ymin),
+            min(edge[:, 0].max(), xmax),
+            min(edge[:, 1].max(), ymax),
+        )
+    return check_bounds(bounds), gsd
+
+
 def mosaic_grid(
     project: Project,
     photo_ids: Sequence[str],
@@ -193,39 +236,28 @@ def mosaic_grid(
         the DEM's mean height).
     bounds : (xmin, ymin, xmax, ymax), optional
         Ground area, m (default: the bounding box of the footprints' edge points that reach the
-        terrain, cut to the DEM).
+        terrain, cut to the DEM). :func:`mosaic_extent` gives both before the grid is made.
     epsg : int, optional
     crs : CRS or str, optional
         The ground CRS (``"EPSG:n"``, PROJ or WKT text, see :class:`~photolib.grid.Georeference`);
-        default (neither given): the DEM's.
+        default (neither given): the DEM's. A DEM in another CRS is refused.
 
     Returns
     -------
     Georeference
+
+    Raises
+    ------
+    InputError
+        See :func:`mosaic_extent`; a DEM whose CRS is not ``crs`` (or ``epsg``'s).
     """
-    instance_of(dem, DEM)
-    photos = [(project.photo(p), project.sensor(p)) for p in photo_ids]
-    if gsd is None:
-        gsd = min(nominal_gsd(ph, s, min(dem.mean_height, ph.Z0 - 1.0)) for ph, s in photos)
-    gsd = positive_number(gsd, "gsd", unit="m")
-    if bounds is None:
-        edges = []
-        for ph, s in photos:
-            points, status = footprint_on_dem(ph, s, dem)
-            edges.append(points[status == "ok"])
-        edge = np.concatenate(edges)
-        if edge.size == 0:
-            raise InputError("no photo's footprint reaches the DEM: give bounds, or check the orientation and the DEM")
-        xmin, ymin, xmax, ymax = dem.valid_bounds
-        bounds = (
-            max(edge[:, 0].min(), xmin),
-            max(edge[:, 1].min(), ymin),
-            min(edge[:, 0].max(), xmax),
-            min(edge[:, 1].max(), ymax),
-        )
+    area, gsd = mosaic_extent(project, photo_ids, dem, gsd=gsd, bounds=bounds)
     if epsg is None and crs is None:
         epsg, crs = dem.epsg, dem.crs
-    return Georeference.from_bounds(*check_bounds(bounds), gsd, epsg=epsg, crs=crs)
+    grid = Georeference.from_bounds(*area, gsd, epsg=epsg, crs=crs)
+    if grid.crs is not None and dem.crs is not None and grid.crs != dem.crs:
+        raise InputError(f"the DEM is in {dem.crs} but the mosaic's CRS is {grid.crs}: give the DEM in that CRS")
+    return grid
 
 
 def off_nadir_tangent(photo: Photo, X: npt.ArrayLike, Y: npt.ArrayLike, Z: npt.ArrayLike) -> np.ndarray:
@@ -416,7 +448,10 @@ def _orthophotos(
         if kind is None:
             kind = (image.dtype, image.shape[2:])
         elif (image.dtype, image.shape[2:]) != kind:
-            raise InputError(f"the image of photo {pid!r} is {image.dtype} {image.shape[2:]}, the first {kind}")
+            raise InputError(
+                f"the image of photo {pid!r} is {image_kind(image.dtype, image.shape)}, that of photo {ids[0]!r} "
+                f"{image_kind(*kind)}: all images of a mosaic must have one sample type and band count"
+            )
         paths = (tmp / f"ortho_{k}.tif", tmp / f"codes_{k}.tif")
         o = orthophoto(
             project.photo(pid),
@@ -433,6 +468,19 @@ def _orthophotos(
         files.append(paths)
         counts[pid] = o.counts
     return files, counts
+
+
+def image_kind(dtype: npt.DTypeLike, shape: tuple[int, ...]) -> str:
+    """An image's bands and sample type for people: ``"grey, uint8"``, ``"RGB (3 bands), uint16"``.
+
+    ``shape`` is the image's, or only its band part (``()`` for grey, ``(3,)``).
+
+    >>> image_kind(np.uint8, (400, 400)), image_kind("uint8", (3,)), image_kind(np.float32, (5, 5, 2))
+    ('grey, uint8', 'RGB (3 bands), uint8', '2 bands, float32')
+    """
+    bands = shape[2] if len(shape) == 3 else shape[0] if len(shape) == 1 else 1
+    name = {1: "grey", 3: "RGB (3 bands)", 4: "RGBA (4 bands)"}.get(bands, f"{bands} bands")
+    return f"{name}, {np.dtype(dtype).name}"
 
 
 def tile_rows(path: str | os.PathLike, shape: tuple[int, int]) -> Iterator[np.ndarray]:

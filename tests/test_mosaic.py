@@ -144,7 +144,7 @@ def test_bad_input_raises_photolib_errors(scene):
         mosaic(project, images, dem, grid=grid, photo_ids=["1", "3"])
     with pytest.raises(ProjectFileError):
         mosaic(project, {"nope": images["1"]}, dem, grid=grid)
-    with pytest.raises(InputError, match="is float32"):
+    with pytest.raises(InputError, match="is grey, float32, that of photo .1. grey, uint8"):
         mosaic(project, {"1": images["1"], "2": images["2"].astype(np.float32)}, dem, grid=grid)
     with pytest.raises(InputError, match="gsd"):
         mosaic_grid(project, ["1"], dem, gsd=-1.0)
