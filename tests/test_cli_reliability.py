@@ -258,7 +258,7 @@ def test_special_files_as_inputs_are_refused(tmp_path):
         (["monoplot", LECTURE, "--photo", "1", "--dem", tmp_path / "bad.tif"], "bad.tif"),
         (["intersect", tmp_path], "directory"),
         (["intersect", fifo], "FIFO"),
-        (["intersect", "/dev/zero"], "not a regular file"),
+        (["intersect", "/dev/zero"], "must be a regular file, not a character device"),
         (["monoplot", LECTURE, *lecture, "--points", tmp_path], "directory"),
         (["monoplot", LECTURE, *lecture, "--points", fifo], "FIFO"),
         (["resect", LECTURE, "--photo", "1", "--gcps", "/dev/zero"], "character device"),

@@ -46,9 +46,10 @@ import warnings
 from collections.abc import Iterator, Sequence
 from typing import TextIO
 
+from photolib.interrupts import Interrupted, handling_interrupts
+
 from . import intersect, match, monoplot, mosaic, raster, resect
 from .common import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE, Command, run_command
-from photolib.interrupts import Interrupted, handling_interrupts
 
 __all__ = [
     "main",

@@ -2,9 +2,13 @@
 
 The exit codes, the :class:`Command` entry of the command table, the argparse number types
 (built on :mod:`photolib._checks`), the options checked once before any work
-(:func:`check_options`), the one way to open a project file and select a photo in it, the
-output of the results, and the error boundary (:func:`run_command`): whatever goes wrong
-becomes one or two plain lines on stderr and exit status 2, never a traceback.
+(:func:`check_options`), the files checked once before any work (:func:`check_files`: each
+command's :attr:`Command.files`), the one way to open a project file and select a photo in it,
+the ground CRS of a run (:func:`ground_crs`, the same check of the project's ``"crs"`` and the
+DEM's in every command), the output grid's size limit (:data:`MAX_CELLS`,
+:func:`check_grid_size`), the output of the results, and the error boundary
+(:func:`run_command`): whatever goes wrong becomes one or two plain lines on stderr and exit
+status 2, never a traceback.
 
 >>> import io
 >>> out, err = io.StringIO(), io.StringIO()
@@ -28,9 +32,13 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, TextIO
 
+import numpy as np
+
 from photolib import InputError, PhotolibError, Project, ProjectFileError
 from photolib._checks import finite_number, positive_number, shorten
 from photolib.adjustment import DEFAULT_SIGMA0_MM
+from photolib.crs import CRS, parse_crs
+from photolib.outputs import check_distinct, check_inputs, check_writable
 from photolib.report import csv_number
 
 from .project import Observations, read_project
@@ -43,8 +51,21 @@ __all__ = [
     "Command",
     "positive_float",
     "finite_float",
+    "MAX_GSD",
+    "MAX_TOLERANCE",
+    "cell_size",
+    "depth_tolerance",
     "add_sigma0_argument",
     "check_options",
+    "Files",
+    "check_files",
+    "raster_output",
+    "ground_crs",
+    "MAX_CELLS",
+    "add_max_cells_argument",
+    "cell_counts",
+    "check_grid_size",
+    "no_data",
     "naming_file",
     "reading",
     "load_photo",
@@ -95,6 +116,37 @@ def finite_float(text: str) -> float:
     return finite_number(text, "value", error=argparse.ArgumentTypeError)
 
 
+#: The largest --gsd, m: a cell of 10 km is no picture of anything, and a larger one makes the
+#: visibility test's frame (the grid widened to whole cells) grow without bound.
+MAX_GSD = 1e4
+
+#: The largest --tolerance, m: the depth tolerance of the visibility test is the DEM's accuracy, a few metres.
+MAX_TOLERANCE = 1e3
+
+
+def _bounded(text: str, limit: float, unit_text: str) -> float:
+    value = positive_float(text)
+    if value > limit:
+        raise argparse.ArgumentTypeError(f"value must be at most {limit:g} m ({unit_text}), got {text!r}")
+    return value
+
+
+def cell_size(text: str) -> float:
+    """argparse type of ``--gsd``: a positive number of metres, at most :data:`MAX_GSD`.
+
+    >>> cell_size("1e308")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: value must be at most 10000 m (cells of 10 km), got '1e308'
+    """
+    return _bounded(text, MAX_GSD, "cells of 10 km")
+
+
+def depth_tolerance(text: str) -> float:
+    """argparse type of ``--tolerance``: a positive number of metres, at most :data:`MAX_TOLERANCE`."""
+    return _bounded(text, MAX_TOLERANCE, "the visibility test's depth tolerance is the DEM's accuracy, a few m")
+
+
 def add_sigma0_argument(p: argparse.ArgumentParser, scales: str) -> None:
     """The option ``--sigma0``: the a-priori sigma of an image coordinate (mm), which scales ``scales``."""
     p.add_argument(
@@ -128,6 +180,40 @@ def check_options(args: argparse.Namespace) -> None:
     max_iter = getattr(args, "max_iter", None)
     if max_iter is not None and max_iter < 1:
         raise InputError(f"--max-iter must be at least 1, got {max_iter}")
+
+
+# --------------------------------------------------------------------------- the files of a run
+
+#: What :attr:`Command.files` gives: (inputs, outputs), each option (or what the file is) -> its path or None.
+Files = tuple[dict[str, Any], dict[str, Any]]
+
+
+def check_files(inputs: dict[str, Any], outputs: dict[str, Any]) -> None:
+    """The files of a run, before any work (:mod:`photolib.outputs`): inputs must be regular files,
+    no output (nor its world file) may be an input or another output, and every output must be
+    replaceable (its folder exists, no directory or read-only file at its path or its world file's).
+
+    Raises
+    ------
+    InputError
+        What is wrong, naming the option and the file.
+    """
+    check_inputs(inputs)
+    check_distinct(inputs, outputs)
+    check_writable(outputs)
+
+
+def raster_output(path: str | None, what: str = "output") -> str | None:
+    """``path`` if it names a GeoTIFF (``.tif``, ``.tiff``; None passes), else :class:`~photolib.InputError`.
+
+    >>> raster_output("o.png")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: the output must be a GeoTIFF file name ending in .tif, got 'o.png'
+    """
+    if path is not None and os.path.splitext(path)[1].lower() not in (".tif", ".tiff"):
+        raise InputError(f"the {what} must be a GeoTIFF file name ending in .tif, got '{path}'")
+    return path
 
 
 # --------------------------------------------------------------------------- reading files
@@ -218,6 +304,89 @@ def load_project_file(path: str) -> tuple[Project, Observations]:
         return read_project(path)
 
 
+def ground_crs(project: Project, file: str, dem: Any = None, dem_path: str | None = None) -> CRS | None:
+    """The CRS of the ground coordinates: the project file's ``"crs"`` (:func:`photolib.crs.parse_crs`,
+    so a geographic or unknown one is refused), which a DEM in another CRS contradicts.
+
+    Raises
+    ------
+    ProjectFileError
+        The ``"crs"`` cannot be used (the message names the file).
+    InputError
+        The DEM is in another CRS.
+    """
+    with naming_file(file, InputError):
+        crs = parse_crs(project.crs)
+    dem_crs = getattr(dem, "crs", None)
+    if crs is not None and dem_crs is not None and dem_crs != crs:
+        raise InputError(
+            f'{dem_path}: the DEM is in {dem_crs} but {file} says "crs": {shorten(project.crs)}: '
+            "give the DEM in the project's CRS (or correct the project's \"crs\")"
+        )
+    return crs
+
+
+# --------------------------------------------------------------------------- the output grid
+
+#: The largest output grid made without --max-cells (a 31623 x 31623 grid).
+MAX_CELLS = 1e9
+
+
+def add_max_cells_argument(p: argparse.ArgumentParser) -> None:
+    """The option ``--max-cells N`` (default :data:`MAX_CELLS`)."""
+    p.add_argument(
+        "--max-cells",
+        type=positive_float,
+        default=MAX_CELLS,
+        metavar="N",
+        help=f"refuse an output grid of more than N cells (default {MAX_CELLS:.0e})",
+    )
+
+
+def cell_counts(xmin: float, ymin: float, xmax: float, ymax: float, gsd: float) -> tuple[float, float]:
+    """(columns, rows) of a grid over the area, as floats: a size beyond any integer is infinity, still refused.
+
+    >>> cell_counts(0, 0, 1e308, 1e308, 1e-3)
+    (inf, inf)
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        cols, rows = (float(np.ceil(max(extent, 0.0) / gsd)) + 1.0 for extent in (xmax - xmin, ymax - ymin))
+    return cols, rows
+
+
+def check_grid_size(
+    cols: float, rows: float, gsd: float, max_cells: float, bytes_per_cell: int | Callable[[], int]
+) -> None:
+    """Refuse an output grid of more than ``max_cells`` cells (``--max-cells``), before it is allocated,
+    saying what it would need (``bytes_per_cell``: a number, or a function asked only then).
+
+    >>> check_grid_size(40000.0, 30000.0, 0.05, MAX_CELLS, 3)
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: the output grid would have 40000 x 30000 cells of 0.05 m (1.2e+09 cells, about 3.6 GB of pixels), more than --max-cells 1e+09: give a larger --gsd or smaller --bounds (or raise --max-cells)
+    """
+    cells = cols * rows
+    if not math.isfinite(cells):
+        raise InputError(
+            f"the output grid would have more cells than can be counted (cells of {gsd:g} m): "
+            "give smaller --bounds or a larger --gsd"
+        )
+    if cells > max_cells:
+        per_cell = bytes_per_cell() if callable(bytes_per_cell) else bytes_per_cell
+        raise InputError(
+            f"the output grid would have {cols:.0f} x {rows:.0f} cells of {gsd:g} m ({cells:.3g} cells, about "
+            f"{cells * per_cell / 1e9:.3g} GB of pixels), more than --max-cells {max_cells:.3g}: "
+            "give a larger --gsd or smaller --bounds (or raise --max-cells)"
+        )
+
+
+def no_data(err: TextIO, target: object, shares: str, missed: str = "the photo") -> int:
+    """Say on ``err`` that no cell of the written ``target`` has data (``shares``: why, per cell code);
+    returns :data:`EXIT_FAILED`, the exit status of ``rectify``, ``ortho`` and ``mosaic`` then."""
+    print(f"{target}: every cell is nodata ({shares}): the area misses {missed} or the DEM; check --bounds", file=err)
+    return EXIT_FAILED
+
+
 # --------------------------------------------------------------------------- output
 
 
@@ -284,6 +453,12 @@ class Command:
     run : callable
         ``run(args, out, err)`` runs the command and returns its exit status; it raises
         :class:`~photolib.PhotolibError` when the input cannot be used.
+    files : callable
+        ``files(args)`` gives the run's (inputs, outputs) (:data:`Files`), which
+        :func:`run_command` checks (:func:`check_files`) before ``run`` does any work; it raises
+        :class:`~photolib.PhotolibError` for an output of the wrong kind. Files found only while
+        the command runs (``match`` and ``mosaic``'s images) are checked by the command then,
+        before anything is computed.
     """
 
     name: str
@@ -291,6 +466,7 @@ class Command:
     description: str
     add_arguments: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace, TextIO, TextIO], int]
+    files: Callable[[argparse.Namespace], Files]
 
 
 def plain(message: str, limit: int = MESSAGE_LIMIT) -> str:
@@ -306,12 +482,15 @@ def plain(message: str, limit: int = MESSAGE_LIMIT) -> str:
 def run_command(command: Command, args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``command`` inside the error boundary: any exception becomes ``error: ...`` on ``err`` and exit 2.
 
-    A :class:`~photolib.PhotolibError` says what is wrong with the input; anything else is
-    named by its class (an unexpected failure, but still no traceback). A closed output pipe
-    (``python -m photolib intersect FILE | head``) stops the command quietly.
+    First its options (:func:`check_options`) and its files (:attr:`Command.files`,
+    :func:`check_files`) are checked, before any work. A :class:`~photolib.PhotolibError` says
+    what is wrong with the input; anything else is named by its class (an unexpected failure, but
+    still no traceback). A closed output pipe (``python -m photolib intersect FILE | head``) stops
+    the command quietly.
     """
     try:
         check_options(args)
+        check_files(*command.files(args))
         return command.run(args, out, err)
     except PhotolibError as e:
         message = str(e)

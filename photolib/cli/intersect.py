@@ -24,11 +24,11 @@ from photolib import (
     dlt_intersection,
 )
 
-from .common import Command, add_sigma0_argument, load_project_file, write_results
+from .common import Command, Files, add_sigma0_argument, load_project_file, write_results
 from .project import Observations
 from .tables import Count, Number, Table, Text
 
-__all__ = ["COMMAND", "add_arguments", "run", "DLT_COLUMNS", "COLLINEARITY_COLUMNS"]
+__all__ = ["COMMAND", "add_arguments", "files", "run", "DLT_COLUMNS", "COLLINEARITY_COLUMNS"]
 
 _HELP = """\
 Intersect the points of a project file (JSON, see photolib.io) and write CSV to stdout.
@@ -280,5 +280,10 @@ def _dlt_failures(dlts: list, xy: np.ndarray, normalize: bool, which: np.ndarray
     return {**_dlt_failures(dlts, xy, normalize, which[:half]), **_dlt_failures(dlts, xy, normalize, which[half:])}
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of a run (:attr:`photolib.cli.common.Command.files`): only inputs, the results go to stdout."""
+    return ({"the project file": args.file}, {})
+
+
 #: The ``intersect`` entry of the command table.
-COMMAND = Command("intersect", "space intersection of the points in a project file", _HELP, add_arguments, run)
+COMMAND = Command("intersect", "space intersection of the points in a project file", _HELP, add_arguments, run, files)

@@ -3,10 +3,15 @@
 SIFT keypoints of every photo, matches of every overlapping pair (ratio test, cross-check, RANSAC
 on the fundamental matrix) joined into tracks (:func:`photolib.tiepoints.find_tie_points`),
 written as a project file whose ``"points"`` are the tracks in photo mm
-(:func:`photolib.tiepoints.write_tie_points`): ``python -m photolib intersect OUT.json`` takes it
-as it is. A summary goes to stdout.
+(:func:`photolib.tiepoints.tie_point_text`), atomically (:class:`photolib.outputs.AtomicOutputs`):
+``python -m photolib intersect OUT.json`` takes it as it is. A summary goes to stdout.
 
-:func:`photo_images` (which image belongs to which photo) is shared with ``mosaic``.
+Refused before any work (exit 2): ``--out`` that is the project file or one of the images (links
+resolved), a read-only file, a directory or a missing folder there; a photo named twice in
+``--photos``, fewer than two photos.
+
+:func:`photo_images` (which image belongs to which photo), :func:`project_photos` and
+:func:`check_images` are shared with ``mosaic``.
 """
 
 from __future__ import annotations
@@ -17,11 +22,22 @@ from pathlib import Path
 from typing import TextIO
 
 from photolib import InputError, Project
-from photolib.tiepoints import find_tie_points, write_tie_points
+from photolib.outputs import AtomicOutputs, check_distinct, check_inputs
+from photolib.tiepoints import find_tie_points, tie_point_text
 
-from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_project_file, naming_file
+from .common import EXIT_FAILED, EXIT_OK, Command, Files, finite_float, load_project_file, naming_file
 
-__all__ = ["COMMAND", "IMAGES_HELP", "IMAGE_SUFFIXES", "add_arguments", "photo_images", "project_photos", "run"]
+__all__ = [
+    "COMMAND",
+    "IMAGES_HELP",
+    "IMAGE_SUFFIXES",
+    "add_arguments",
+    "photo_images",
+    "project_photos",
+    "check_images",
+    "files",
+    "run",
+]
 
 #: File name endings taken as images in an ``--images`` folder.
 IMAGE_SUFFIXES = (".tif", ".tiff", ".png", ".jpg", ".jpeg")
@@ -50,8 +66,15 @@ project's cameras, photos and "crs" and the tracks as "points": give it to
     + "\n"
     + IMAGES_HELP
     + """
+The file is written to a temporary file beside OUT.json and moved into place only when complete:
+a failed or interrupted run leaves an earlier OUT.json as it was.
+Refused before any work: OUT.json that is the project file or an image (links resolved), a
+read-only file, a directory or a missing folder at OUT.json; a photo named twice in --photos,
+fewer than two photos.
+
 Exit status: 0 written; 1 written, but a pair of overlapping photos gave no tie point (named on
-stderr); 2 the input cannot be used, or no tie point at all.
+stderr); 2 the input cannot be used, or no tie point at all (nothing written); 130/143
+interrupted (nothing replaced).
 """
 )
 
@@ -113,22 +136,45 @@ def photo_images(project: Project, file: str, photo_ids: list[str], images: str 
     return out
 
 
-def project_photos(args: argparse.Namespace) -> tuple[Project, list[str], dict[str, Path]]:
+def project_photos(args: argparse.Namespace, least: int = 1) -> tuple[Project, list[str], dict[str, Path]]:
     """The project file ``args.file``, the photos ``args.photos`` (default: all) and their images (``args.images``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    least : int
+        The fewest photos the command can use (``match``: 2).
 
     Raises
     ------
     ProjectFileError
         The file cannot be used, or a photo or its camera's sensor is missing (the message names the file).
     InputError
-        An image cannot be found (:func:`photo_images`).
+        A photo named twice in ``--photos``, fewer than ``least`` photos, an image that cannot be
+        found (:func:`photo_images`).
     """
     project, _ = load_project_file(args.file)
     ids = list(args.photos) if args.photos else list(project.photos)
+    twice = sorted({p for p in ids if ids.count(p) > 1})
+    if twice:
+        raise InputError(f"--photos names photo {twice[0]!r} {ids.count(twice[0])} times: give each photo once")
+    if len(ids) < least:
+        given = f"--photos {' '.join(ids)}" if args.photos else f"{args.file} has {len(ids)}"
+        raise InputError(
+            f"{getattr(args, 'command', None) or 'this command'} needs at least {least} photos, got {len(ids)} ({given})"
+        )
     with naming_file(args.file):
         for pid in ids:
             project.sensor(pid)
     return project, ids, photo_images(project, args.file, ids, args.images)
+
+
+def check_images(images: dict[str, Path], outputs: dict[str, str | None]) -> None:
+    """Refuse, before any work, an image that is not a regular file or that is one of the ``outputs``
+    (or a world file written beside one), links resolved (:mod:`photolib.outputs`)."""
+    named = {f"the image of photo {pid!r}": path for pid, path in images.items()}
+    check_inputs(named)
+    check_distinct(named, outputs)
 
 
 def _by_id(folder: Path, files: list[Path], pid: str) -> Path:
@@ -140,16 +186,27 @@ def _by_id(folder: Path, files: list[Path], pid: str) -> Path:
     return found[0]
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of a ``match`` run known before the project is read (:attr:`photolib.cli.common.Command.files`);
+    the images are checked once found (:func:`check_images`)."""
+    return {"the project file": args.file}, {"--out": args.out}
+
+
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``match``; returns the exit status (unusable input is raised as PhotolibError)."""
     target = Path(args.out)
-    if not target.parent.is_dir():
-        raise InputError(f"cannot write '{args.out}': the folder '{target.parent}' does not exist")
-    project, ids, images = project_photos(args)
+    project, ids, images = project_photos(args, least=2)
+    check_images(images, {"--out": args.out})
     ties = find_tie_points(project, images, photo_ids=ids, height=args.height, upsampling=args.upsampling)
     if not ties.tracks:
         raise InputError(f"no tie points between the photos {', '.join(ids)}: check the images and the orientation")
-    write_tie_points(target, project, ties)
+    text = tie_point_text(project, ties)
+    try:
+        with AtomicOutputs() as outputs:  # replaces OUT only when complete
+            outputs.temporary(target, world=False).write_text(text, encoding="utf-8")
+            outputs.commit()
+    except OSError as e:
+        raise InputError(f"cannot write the tie points to '{target}': {e.strerror or e}") from None
     failed = []
     for a, b, _, _, _, _, matches, inliers in ties.pair_table():
         print(f"pair {a}-{b}: {matches} matches, {inliers} kept by RANSAC", file=out)
@@ -164,4 +221,6 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 #: The ``match`` entry of the command table.
-COMMAND = Command("match", "automatic tie points between the photos, as a project file", _HELP, add_arguments, run)
+COMMAND = Command(
+    "match", "automatic tie points between the photos, as a project file", _HELP, add_arguments, run, files
+)

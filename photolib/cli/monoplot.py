@@ -14,11 +14,11 @@ import numpy as np
 
 from photolib import ProjectFileError, monoplot, read_dem
 
-from .common import Command, load_photo, reading, write_results
+from .common import Command, Files, load_photo, reading, write_results
 from .project import Observations
 from .tables import Constant, Count, Number, PointTable, Table, Text, read_points_csv
 
-__all__ = ["COMMAND", "add_arguments", "run", "COLUMNS", "IMAGE_POINTS"]
+__all__ = ["COMMAND", "add_arguments", "files", "run", "COLUMNS", "IMAGE_POINTS"]
 
 _HELP = """\
 Monoplotting: intersect image rays of one photo with a DEM and write CSV to stdout.
@@ -102,5 +102,10 @@ def _observations(args: argparse.Namespace, points: Observations) -> tuple[list[
     return [points.ids[k] for k in at.tolist()], xy
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of a run (:attr:`photolib.cli.common.Command.files`): only inputs, the results go to stdout."""
+    return ({"the project file": args.file, "--dem": args.dem, "--points": args.points}, {})
+
+
 #: The ``monoplot`` entry of the command table.
-COMMAND = Command("monoplot", "single-photo intersection with a DEM", _HELP, add_arguments, run)
+COMMAND = Command("monoplot", "single-photo intersection with a DEM", _HELP, add_arguments, run, files)

@@ -2,7 +2,9 @@
 
 Every photo's orthophoto (occlusion masked) on one common grid, each cell from the photo that
 sees it closest to nadir (:func:`photolib.mosaic.mosaic`), written as one tiled GeoTIFF with its
-world file; a one-line summary goes to stdout.
+world file, atomically (:class:`photolib.outputs.AtomicOutputs`); a one-line summary goes to
+stdout. The grid's size is checked before anything is computed (``--max-cells``, as ``ortho``),
+the project's ``"crs"`` and the DEM's as in ``ortho`` (:func:`photolib.cli.common.ground_crs`).
 """
 
 from __future__ import annotations
@@ -11,14 +13,28 @@ import argparse
 from pathlib import Path
 from typing import TextIO
 
-from photolib import RESAMPLING, ImageFileError, InputError, read_dem
-from photolib.mosaic import NO_PHOTO, mosaic
-
-from .common import EXIT_OK, Command, finite_float, positive_float, reading
-from .match import IMAGES_HELP, project_photos
+from photolib import RESAMPLING, Georeference, ImageFileError, InputError, read_dem, read_image
+from photolib.mosaic import NO_PHOTO, mosaic, mosaic_extent
 from photolib.outputs import AtomicOutputs
 
-__all__ = ["COMMAND", "add_arguments", "run"]
+from .common import (
+    EXIT_OK,
+    Command,
+    Files,
+    add_max_cells_argument,
+    cell_counts,
+    cell_size,
+    check_grid_size,
+    depth_tolerance,
+    finite_float,
+    ground_crs,
+    no_data,
+    raster_output,
+    reading,
+)
+from .match import IMAGES_HELP, check_images, project_photos
+
+__all__ = ["COMMAND", "add_arguments", "files", "run"]
 
 _BOUNDS = ("XMIN", "YMIN", "XMAX", "YMAX")
 
@@ -40,9 +56,20 @@ must have one sample type and band count.
 Output: OUT.tif (GeoTIFF with the project's "crs", GDAL_NODATA, tiled, deflate) and OUT.tfw;
 with --source, a uint8 GeoTIFF of the photo each cell comes from (0, 1, ... in the order of
 --photos or of the project file; {NO_PHOTO} where no photo sees the ground). Memory stays bounded:
-the orthophotos go through temporary files (in --workdir), one row of tiles at a time.
+the orthophotos go through temporary files (in --workdir), one row of tiles at a time. The
+outputs are written to temporary files beside them and moved into place only when all are
+complete (after checking every target once more).
 
-Exit status: 0 written; 2 the input cannot be used (message on stderr).
+Refused before anything is read: OUT.tif or SRC.tif (or their .tfw) that is the project file,
+the DEM, an image or the other output (links resolved), a missing folder, a directory or a
+read-only file there; a photo named twice in --photos; a project "crs" that is not a projected
+CRS in metres (EPSG:4326 is degrees) or a DEM in another CRS; a --gsd over 10 km, a --tolerance
+over 1000 m. Before anything is computed: a grid of more than --max-cells cells (the message
+gives its size).
+
+Exit status: 0 written; 1 written, but no photo sees any cell (the area misses the photos or the
+DEM); 2 the input cannot be used (message on stderr, nothing written); 130/143 interrupted
+(nothing replaced).
 """
 )
 
@@ -54,43 +81,68 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--photos", nargs="+", metavar="ID", help="the photos of the mosaic (default: all)")
     p.add_argument("--dem", required=True, metavar="DEM", help="DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif)")
     p.add_argument("--out", required=True, metavar="OUT.tif", help="output GeoTIFF (a .tfw is written beside it)")
-    p.add_argument("--gsd", type=positive_float, metavar="G", help="cell size, m (default: the finest nominal GSD)")
+    p.add_argument("--gsd", type=cell_size, metavar="G", help="cell size, m (default: the finest nominal GSD)")
     p.add_argument("--bounds", type=finite_float, nargs=4, metavar=_BOUNDS, help="ground area, m (default: footprints)")
     p.add_argument("--resampling", choices=RESAMPLING, default="bilinear", help="default bilinear")
     p.add_argument("--nodata", type=finite_float, metavar="V", help="value of cells no photo sees (default 0)")
     p.add_argument(
-        "--tolerance", type=positive_float, default=1.0, metavar="M", help="depth tolerance of the visibility test, m"
+        "--tolerance",
+        type=depth_tolerance,
+        default=1.0,
+        metavar="M",
+        help="depth tolerance of the visibility test, m (default 1; at most 1000)",
     )
     p.add_argument("--source", metavar="SRC.tif", help="also write the photo index of every cell")
     p.add_argument("--workdir", metavar="DIR", help="folder of the temporary orthophotos (default: the system's)")
+    add_max_cells_argument(p)
 
 
-def _check_out(path: str | None, what: str) -> Path | None:
-    if path is None:
-        return None
-    p = Path(path)
-    if p.suffix.lower() not in (".tif", ".tiff"):
-        raise InputError(f"the {what} must be a GeoTIFF file name ending in .tif, got '{path}'")
-    if not p.parent.is_dir():
-        raise InputError(f"cannot write '{path}': the folder '{p.parent}' does not exist")
-    return p
+def files(args: argparse.Namespace) -> Files:
+    """The files of a ``mosaic`` run known before the project is read (:attr:`photolib.cli.common.Command.files`);
+    the images are checked once found (:func:`photolib.cli.match.check_images`)."""
+    outputs = {"--out": raster_output(args.out), "--source": raster_output(args.source, "source map")}
+    return {"the project file": args.file, "--dem": args.dem}, outputs
+
+
+def _bytes_per_cell(image: Path) -> int:
+    """Bytes of one mosaic cell: the first image's sample size times its bands (read only for the message)."""
+    with reading(image, "the image"):
+        a = read_image(image)
+    return a.dtype.itemsize * (a.shape[2] if a.ndim == 3 else 1)
+
+
+def _grid(
+    args: argparse.Namespace, project: object, ids: list[str], images: dict, dem: object, crs: object
+) -> Georeference:
+    """The common grid, refused above --max-cells before anything is allocated or computed."""
+    area, gsd = mosaic_extent(project, ids, dem, gsd=args.gsd, bounds=args.bounds)
+    check_grid_size(*cell_counts(*area, gsd), gsd, args.max_cells, lambda: _bytes_per_cell(images[ids[0]]))
+    return (
+        Georeference.from_bounds(*area, gsd, crs=crs)
+        if crs is not None
+        else Georeference.from_bounds(*area, gsd, epsg=dem.epsg, crs=dem.crs)
+    )
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``mosaic``; returns the exit status (unusable input is raised as PhotolibError)."""
-    target, source = _check_out(args.out, "output"), _check_out(args.source, "source map")
+    target, source = Path(args.out), Path(args.source) if args.source else None
     if args.workdir is not None and not Path(args.workdir).is_dir():
         raise InputError(f"--workdir: no such folder '{args.workdir}'")
     project, ids, images = project_photos(args)
+    check_images(images, {"--out": args.out, "--source": args.source})
+    crs = ground_crs(project, args.file)
     with reading(args.dem, "the DEM"):
         dem = read_dem(args.dem)
-    options = dict(gsd=args.gsd, bounds=args.bounds, resampling=args.resampling, tolerance=args.tolerance)
+    ground_crs(project, args.file, dem, args.dem)
+    grid = _grid(args, project, ids, images, dem, crs)
+    options = dict(grid=grid, resampling=args.resampling, tolerance=args.tolerance, nodata=args.nodata)
     try:
         with AtomicOutputs() as outputs:  # the files replace OUT (and SRC) only when complete
             tmp = outputs.temporary(target)
             tmp_source = outputs.temporary(source) if source else None
-            m = mosaic(project, images, dem, photo_ids=ids, nodata=args.nodata, crs=project.crs, out=tmp,
-                       source_out=tmp_source, workdir=args.workdir, **options)  # fmt: skip
+            m = mosaic(project, images, dem, photo_ids=ids, out=tmp, source_out=tmp_source, workdir=args.workdir,
+                       **options)  # fmt: skip
             outputs.commit()
     except OSError as e:
         raise ImageFileError(f"cannot write '{target}': {e.strerror or e}") from None
@@ -101,8 +153,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         f"cells from {shares}",
         file=out,
     )
+    if m.counts["none"] == rows * cols:
+        return no_data(err, target, "no photo sees any cell", "the photos")
     return EXIT_OK
 
 
 #: The ``mosaic`` entry of the command table.
-COMMAND = Command("mosaic", "orthophoto mosaic of the photos on a DEM", _HELP, add_arguments, run)
+COMMAND = Command("mosaic", "orthophoto mosaic of the photos on a DEM", _HELP, add_arguments, run, files)

@@ -24,6 +24,7 @@ import numpy as np
 from photolib import (
     RESAMPLING,
     CriticalConfigurationError,
+    GeometryError,
     Georeference,
     ImageFileError,
     InputError,
@@ -40,15 +41,42 @@ from photolib import (
     rectify_with_dlt,
     rectify_with_homography,
 )
-from photolib.crs import parse_crs
+from photolib.dlt_resection import MIRRORED_AXES
 from photolib.gcp import MIN_POINTS
+from photolib.outputs import AtomicOutputs
 from photolib.rectify_control import dlt_footprint
 
-from .common import EXIT_FAILED, EXIT_OK, Command, finite_float, load_photo, naming_file, positive_float, reading
+from .common import (
+    EXIT_OK,
+    MAX_CELLS,
+    Command,
+    Files,
+    add_max_cells_argument,
+    cell_counts,
+    cell_size,
+    check_grid_size,
+    depth_tolerance,
+    finite_float,
+    ground_crs,
+    load_photo,
+    no_data,
+    raster_output,
+    reading,
+)
 from .gcps import add_gcps_argument, read_gcps
-from photolib.outputs import AtomicOutputs, check_distinct, check_inputs
 
-__all__ = ["RECTIFY", "ORTHO", "MODELS", "add_rectify_arguments", "add_ortho_arguments", "run_rectify", "run_ortho"]
+__all__ = [
+    "RECTIFY",
+    "ORTHO",
+    "MODELS",
+    "MAX_CELLS",
+    "FORMAT_MARGIN",
+    "add_rectify_arguments",
+    "add_ortho_arguments",
+    "files",
+    "run_rectify",
+    "run_ortho",
+]
 
 _COMMON = """
 The photo's camera needs a "sensor" entry in the project file:
@@ -63,11 +91,14 @@ pixel-centre convention). With --mask, a uint8 GeoTIFF of cell codes:
   0 valid, 1 outside the photo, 2 hidden from the camera, 3 no DEM height, 4 no source data.
 
 Resampling: nearest; bilinear (default); bicubic = Keys' cubic convolution (a = -1/2).
-Outputs are written to temporary files beside them and moved into place only when complete.
-Refused: an output (or its .tfw) that is an input or another output, before anything is read;
-a grid of more than --max-cells cells, before anything is computed.
+Outputs are written to temporary files beside them and moved into place only when complete
+(all of them, after checking every target once more).
+Refused before anything is read: an output (or its .tfw) that is an input or another output
+(links resolved), a missing folder, a directory or a read-only file at an output or its .tfw;
+a project "crs" that is not a projected CRS in metres (EPSG:4326 is degrees) or a DEM in
+another CRS; a --gsd over 10 km. Before anything is computed: a grid of more than --max-cells.
 Exit status: 0 written; 1 written, but no cell has data (the area misses the photo);
-2 the input cannot be used (message on stderr); 130/143 interrupted (nothing replaced).
+2 the input cannot be used (message on stderr, nothing written); 130/143 interrupted (nothing replaced).
 """
 
 _RECTIFY_HELP = (
@@ -90,7 +121,10 @@ them: --gcps CSV (point,x,y,X,Y,Z: mm, m), or the project file's "control" point
 divided by the pixel count, square-rooted. One line on stdout reports the fit: the number of
 GCPs, the RMS of the GCPs' residual vectors (m on the ground for the homography, mm in the
 image for the DLT) and the GCP with the largest. Refused (exit 2): fewer GCPs than the model
-needs, GCPs on a line (or, for the DLT, in one plane), no GCP measured on --photo.
+needs, GCPs on a line (or, for the DLT, in one plane), no GCP measured on --photo; GCP image
+coordinates outside the photo's format (the sensor's, with a 2 % margin: pixels given as mm?);
+a fit that mirrors the photo (X and Y swapped, or an image axis flipped); for the DLT, a plane
+--height at or above the projection centre that the fit puts the camera at.
 """
     + _COMMON
 )
@@ -106,15 +140,15 @@ footprint on the terrain; default cell size: the nominal GSD at the mean DEM hei
 )
 
 
-#: The largest output grid made without --max-cells (a 31623 x 31623 grid).
-MAX_CELLS = 1e9
+#: GCP image coordinates may lie this share of the format's half size outside the frame (``rectify --model``).
+FORMAT_MARGIN = 0.02
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="project file (JSON) with the photo's orientation and sensor")
     p.add_argument("--photo", required=True, metavar="ID", help="id of the photo in the project file")
     p.add_argument("--image", required=True, metavar="IMG", help="the photo's image file")
-    p.add_argument("--gsd", type=positive_float, metavar="M", help="cell size, m (default: the nominal GSD)")
+    p.add_argument("--gsd", type=cell_size, metavar="M", help="cell size, m (default: the nominal GSD; at most 1e4)")
     p.add_argument("--resampling", choices=RESAMPLING, default="bilinear", help="default bilinear")
     p.add_argument(
         "--bounds",
@@ -132,13 +166,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--out", required=True, metavar="OUT.tif", help="output GeoTIFF (a .tfw is written beside it)")
     p.add_argument("--mask", metavar="MASK.tif", help="also write the cell codes as a uint8 GeoTIFF")
-    p.add_argument(
-        "--max-cells",
-        type=positive_float,
-        default=MAX_CELLS,
-        metavar="N",
-        help=f"refuse an output grid of more than N cells (default {MAX_CELLS:.0e})",
-    )
+    add_max_cells_argument(p)
 
 
 #: The ``rectify --model`` choices: the photo's orientation, or a transformation fitted to GCPs.
@@ -162,10 +190,10 @@ def add_ortho_arguments(o: argparse.ArgumentParser) -> None:
     o.add_argument("--no-occlusion", action="store_true", help="do not mask hidden ground")
     o.add_argument(
         "--tolerance",
-        type=positive_float,
+        type=depth_tolerance,
         default=1.0,
         metavar="M",
-        help="depth tolerance of the visibility test, m (default 1)",
+        help="depth tolerance of the visibility test, m (default 1; at most 1000)",
     )
 
 
@@ -182,41 +210,32 @@ class _Inputs(NamedTuple):
     gcps: Any = None
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of a ``rectify`` or ``ortho`` run (:attr:`photolib.cli.common.Command.files`)."""
+    inputs = {"the project file": args.file, "--image": args.image, "--dem": args.dem}
+    inputs["--gcps"] = getattr(args, "gcps", None)
+    return inputs, {"--out": raster_output(args.out), "--mask": raster_output(args.mask, "mask")}
+
+
 def _inputs(args: argparse.Namespace) -> _Inputs:
-    target = _check_out(args.out)
-    mask = _check_out(args.mask, "mask") if args.mask else None
-    gcps = getattr(args, "gcps", None)
-    inputs = {"the project file": args.file, "--image": args.image, "--dem": args.dem, "--gcps": gcps}
-    check_inputs({"--image": args.image, "--dem": args.dem})  # the project file: load_project checks it
-    check_distinct(inputs, {"--out": args.out, "--mask": args.mask})
     if _fitted(args):  # no orientation needed: the GCPs (read before the image) fix the transformation
         project, points, sensor = load_photo(args, "sensor")
         photo, gcps = None, _gcps(args, project, points)
+        _check_in_format(args, sensor, gcps)
     else:
         project, _, photo, sensor = load_photo(args, "photo", "sensor")
-    with reading(args.image, "the image"):
-        image = read_image(args.image)
-    sensor.check_image(image, what=f"image '{args.image}'")
-    with naming_file(args.file, InputError):
-        crs = parse_crs(project.crs)
+        gcps = None
+    crs = ground_crs(project, args.file)
     dem = None
     if args.dem:
         with reading(args.dem, "the DEM"):
             dem = read_dem(args.dem)
-    if dem is not None and crs is not None and dem.crs is not None and dem.crs != crs:
-        raise InputError(f"the DEM is in {dem.crs} but the project file says {project.crs}")
-    return _Inputs(target, mask, photo, sensor, image, crs, dem, gcps)
-
-
-def _check_out(path: str, what: str = "output") -> Path:
-    p = Path(path)
-    if p.suffix.lower() not in (".tif", ".tiff"):
-        raise InputError(f"the {what} must be a GeoTIFF file name ending in .tif, got '{path}'")
-    if not p.parent.is_dir():
-        raise InputError(f"cannot write '{path}': the folder '{p.parent}' does not exist")
-    if p.exists() and not p.is_file():
-        raise InputError(f"cannot write '{path}': it exists and is not a regular file")
-    return p
+        ground_crs(project, args.file, dem, args.dem)
+    with reading(args.image, "the image"):
+        image = read_image(args.image)
+    sensor.check_image(image, what=f"image '{args.image}'")
+    mask = Path(args.mask) if args.mask else None
+    return _Inputs(Path(args.out), mask, photo, sensor, image, crs, dem, gcps)
 
 
 def _grid_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> tuple[float, float, float] | None:
@@ -240,14 +259,7 @@ def _grid_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> tu
                 xmin, ymin, xmax, ymax = max(xmin, dx0), max(ymin, dy0), min(xmax, dx1), min(ymax, dy1)
     except PhotolibError:
         return None
-    return (*_cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
-
-
-def _cell_counts(xmin: float, ymin: float, xmax: float, ymax: float, gsd: float) -> tuple[float, float]:
-    """(columns, rows) of a grid over the area, as floats: a size beyond any integer is infinity, still refused."""
-    with np.errstate(over="ignore"):
-        cols, rows = (float(np.ceil(max(extent, 0.0) / gsd)) + 1.0 for extent in (xmax - xmin, ymax - ymin))
-    return cols, rows
+    return (*cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
 
 
 def _check_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> None:
@@ -259,14 +271,8 @@ def _check_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> N
 
 
 def _refuse_size(args: argparse.Namespace, i: _Inputs, cols: float, rows: float, gsd: float) -> None:
-    cells = cols * rows
-    if cells > args.max_cells:
-        per_cell = np.asarray(i.image).dtype.itemsize * (np.asarray(i.image).shape[2] if np.ndim(i.image) == 3 else 1)
-        raise InputError(
-            f"the output grid would have {cols:.0f} x {rows:.0f} cells of {gsd:g} m ({cells:.3g} cells, about "
-            f"{cells * per_cell / 1e9:.3g} GB of pixels), more than --max-cells {args.max_cells:.3g}: "
-            "give a larger --gsd or smaller --bounds (or raise --max-cells)"
-        )
+    image = np.asarray(i.image)
+    check_grid_size(cols, rows, gsd, args.max_cells, image.dtype.itemsize * (image.shape[2] if image.ndim == 3 else 1))
 
 
 def _write(
@@ -309,11 +315,7 @@ def _write(
         shares = ", ".join(
             f"{name} {100.0 * k / max(1, sum(result.counts.values())):.1f} %" for name, k in result.counts.items() if k
         )
-        print(
-            f"{i.target}: every cell is nodata ({shares}): the area misses the photo or the DEM; check --bounds",
-            file=err,
-        )
-        return EXIT_FAILED
+        return no_data(err, i.target, shares)
     return EXIT_OK
 
 
@@ -359,6 +361,61 @@ def _gcps(args: argparse.Namespace, project: Any, points: Any) -> tuple[list[str
     return ids, xy, ground
 
 
+def _gcp_source(args: argparse.Namespace) -> str:
+    return args.gcps or f"{args.file} (its 'control' points on photo {args.photo!r})"
+
+
+def _check_in_format(args: argparse.Namespace, sensor: Any, gcps: tuple[list[str], np.ndarray, np.ndarray]) -> None:
+    """Refuse GCP image coordinates outside the photo's format (the sensor's, :data:`FORMAT_MARGIN` more):
+    pixels given as mm, or the coordinates of another camera."""
+    ids, xy, _ = gcps
+    half = np.array([sensor.width_px, sensor.height_px]) * sensor.pixel_size / 2
+    outside = np.flatnonzero(np.any(np.abs(xy) > half * (1 + FORMAT_MARGIN), axis=1))
+    if outside.size:
+        k = int(outside[np.argmax(np.abs(xy[outside]).max(axis=1))])
+        raise InputError(
+            f"{_gcp_source(args)}: {outside.size} of {len(ids)} GCPs lie outside photo {args.photo!r}, e.g. "
+            f"{ids[k]!r} at x, y = {xy[k, 0]:.6g}, {xy[k, 1]:.6g} mm, but the format is +-{half[0]:.4g} x "
+            f"+-{half[1]:.4g} mm (the camera's sensor): image coordinates are mm from the frame's centre, x right, "
+            f"y up; pixel column c, row r is x = (c + 0.5 - {sensor.width_px / 2:g}) {sensor.pixel_size:g}, "
+            f"y = ({sensor.height_px / 2:g} - r - 0.5) {sensor.pixel_size:g}"
+        )
+
+
+def _mirrored(args: argparse.Namespace) -> InputError:
+    return InputError(
+        f"--model {args.model} fitted to the GCPs of {_gcp_source(args)} mirrors the photo (the image would come out "
+        "as its mirror image): their X and Y are swapped, or an image axis is flipped; the columns are "
+        "point,x,y,X,Y,Z with x right, y up (mm) and X east, Y north (m)"
+    )
+
+
+def _check_homography(args: argparse.Namespace, transform: Any, sensor: Any) -> None:
+    """Refuse a homography that mirrors the photo: the sign of its Jacobian, det(H) / w^3, in the frame (one sign
+    there unless the horizon crosses the frame, which the library refuses with its own message)."""
+    H = transform.matrix
+    w = np.column_stack([sensor.corners, np.ones(4)]) @ H[2]
+    if (np.all(w > 0) or np.all(w < 0)) and np.linalg.det(H) * w[0] < 0:
+        raise _mirrored(args)
+
+
+def _check_dlt(args: argparse.Namespace, fit: Any, height: float) -> None:
+    """Refuse a DLT that mirrors the photo (the GCPs behind its camera), or a plane at or above its centre."""
+    try:
+        centre = fit.decompose(args.photo).centre
+    except GeometryError as e:
+        if str(e).startswith(MIRRORED_AXES):
+            raise _mirrored(args) from None
+        raise GeometryError(f"--model dlt, {len(fit.point_ids)} GCPs of photo {args.photo!r}: {e}") from None
+    if height >= centre[2]:
+        plane = f"--height {height:g} m" if args.height is not None else f"the mean height of --dem, {height:g} m,"
+        raise InputError(
+            f"{plane} is at or above the camera: the DLT fitted to the GCPs puts its projection centre at "
+            f"Z = {centre[2]:.6g} m; give the height of the ground below it (the GCPs' heights are "
+            f"{fit.ground[:, 2].min():.6g} to {fit.ground[:, 2].max():.6g} m)"
+        )
+
+
 def _fit(args: argparse.Namespace, i: _Inputs) -> Any:
     """The homography (:func:`photolib.projective_transformation`) or the DLT (:func:`photolib.dlt_resection`)."""
     ids, xy, ground = i.gcps
@@ -401,7 +458,7 @@ def _fitted_grid(args: argparse.Namespace, i: _Inputs, corners: np.ndarray | Non
     area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     gsd = args.gsd or float(np.sqrt(area / (i.sensor.width_px * i.sensor.height_px)))
     xmin, ymin, xmax, ymax = args.bounds or (*corners.min(axis=0), *corners.max(axis=0))
-    _refuse_size(args, i, *_cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
+    _refuse_size(args, i, *cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
     return Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, crs=i.crs)
 
 
@@ -409,12 +466,14 @@ def _rectify_fitted(args: argparse.Namespace, i: _Inputs, out: TextIO, err: Text
     """``rectify --model homography|dlt``: fit, report the fit, write the GeoTIFF on the grid of :func:`_fitted_grid`."""
     fit = _fit(args, i)
     if args.model == "homography":
+        _check_homography(args, fit, i.sensor)
         corners = _homography_corners(fit, i.sensor)
 
         def make(photo: None, sensor: Any, image: Any, *, crs: Any, **options: Any) -> Any:  # crs: the grid's
             return rectify_with_homography(image, fit, sensor, **options)
 
     else:
+        _check_dlt(args, fit, height)
         corners = dlt_footprint(fit.params, i.sensor.corners, height)[:, :2]
 
         def make(photo: None, sensor: Any, image: Any, *, crs: Any, **options: Any) -> Any:
@@ -453,6 +512,9 @@ RECTIFY = Command(
     _RECTIFY_HELP,
     add_rectify_arguments,
     run_rectify,
+    files,
 )
 #: The ``ortho`` entry of the command table.
-ORTHO = Command("ortho", "orthophoto on a DEM with occlusion masking", _ORTHO_HELP, add_ortho_arguments, run_ortho)
+ORTHO = Command(
+    "ortho", "orthophoto on a DEM with occlusion masking", _ORTHO_HELP, add_ortho_arguments, run_ortho, files
+)

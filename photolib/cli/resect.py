@@ -26,10 +26,10 @@ from photolib import (
 )
 from photolib.gcp import MIN_POINTS
 
-from .common import Command, add_sigma0_argument, cells, load_photo, write_results
+from .common import Command, Files, add_sigma0_argument, cells, load_photo, write_results
 from .gcps import GCPS, add_gcps_argument, read_gcp_csv, read_gcps
 
-__all__ = ["COMMAND", "add_arguments", "run", "read_gcp_csv", "GCPS", "PARAMETER_COLUMNS", "RESIDUAL_COLUMNS"]
+__all__ = ["COMMAND", "add_arguments", "files", "run", "read_gcp_csv", "GCPS", "PARAMETER_COLUMNS", "RESIDUAL_COLUMNS"]
 
 _HELP = """\
 Space resection of one photo: its exterior orientation (with --method dlt also its interior
@@ -289,5 +289,10 @@ def _finish(out: TextIO, err: TextIO, params: list, keys: list, rows: list, mess
     return write_results(out, err, tables, messages)
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of a run (:attr:`photolib.cli.common.Command.files`): only inputs, the results go to stdout."""
+    return ({"the project file": args.file, "--gcps": args.gcps}, {})
+
+
 #: The ``resect`` entry of the command table.
-COMMAND = Command("resect", "space resection of one photo from ground control points", _HELP, add_arguments, run)
+COMMAND = Command("resect", "space resection of one photo from ground control points", _HELP, add_arguments, run, files)

@@ -33,9 +33,8 @@ from typing import TextIO
 import numpy as np
 
 from photolib import InputError
-from photolib.report import csv_number
-
 from photolib.outputs import check_inputs
+from photolib.report import csv_number
 
 __all__ = [
     "PointTable",
