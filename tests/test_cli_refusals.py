@@ -10,6 +10,7 @@ real photo is the point (rectify --model on it refuses before the rectification 
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -344,3 +345,125 @@ def test_mosaic_of_grey_and_rgb_images_says_which_is_which(d):
     write_image(d / "photo_2.tif", np.repeat(grey[..., None], 3, axis=2))
     code, _, err = run(mosaic(d, "--gsd", 25, "--out", d / "m.tif"))
     plain_error(code, err, "the image of photo '2' is RGB (3 bands), uint8, that of photo '1' grey, uint8")
+
+
+# --------------------------------------------------------------------------- the ground CRS in the library
+
+
+@pytest.mark.parametrize(
+    "code, message",
+    [
+        (4326, "(WGS 84) is a geographic CRS, latitude and longitude in degrees"),
+        (4258, "(ETRS89) is a geographic CRS"),
+        (4978, "is a geocentric CRS, not a projected CRS in metres"),
+        (7415, 'is a compound CRS, not a projected CRS in metres: give its horizontal part, "EPSG:28992"'),
+        (2229, "measures in US survey foot, but photolib's ground coordinates are metres"),
+        (1, "is not a CRS that PROJ knows"),
+    ],
+)
+def test_an_epsg_code_that_is_not_a_projected_crs_in_metres_is_refused(code, message):
+    from photolib import Georeference, InputError
+    from photolib.crs import parse_crs
+    from photolib.grid import epsg_from_crs
+
+    for make in (
+        lambda: parse_crs(f"EPSG:{code}"),
+        lambda: Georeference(0.5, 0.5, 1.0, (1, 1), epsg=code),
+        lambda: epsg_from_crs(f"EPSG:{code}"),
+    ):
+        with pytest.raises(InputError, match=re.escape(f"crs EPSG:{code} ")) as e:
+            make()
+        assert message in str(e.value)
+    assert parse_crs("EPSG:2056").epsg == 2056 and Georeference(0.5, 0.5, 1.0, (1, 1), epsg=3857).epsg == 3857
+
+
+def test_pyproj_is_imported_only_to_check_a_code():
+    code = (
+        "import sys, photolib, photolib.cli\n"
+        "from photolib.crs import parse_crs\n"
+        "parse_crs('EPSG:32735'); parse_crs('EPSG:4326') if False else None\n"
+        "assert 'pyproj' not in sys.modules, 'imported early'\n"
+        "parse_crs('EPSG:2056')\n"
+        "assert 'pyproj' in sys.modules\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+
+
+def test_without_pyproj_a_code_other_than_a_utm_zone_is_refused_with_a_clear_message(monkeypatch):
+    from photolib import InputError, crs
+
+    monkeypatch.setitem(sys.modules, "pyproj", None)  # import pyproj raises ImportError
+    crs._epsg_problem.cache_clear()
+    try:
+        assert crs.parse_crs("EPSG:32735").epsg == 32735
+        with pytest.raises(InputError, match="geographic CRS"):
+            crs.parse_crs("EPSG:4326")
+        with pytest.raises(InputError, match=r"crs EPSG:2056 cannot be checked: the package pyproj.* is not installed"):
+            crs.parse_crs("EPSG:2056")
+    finally:
+        crs._epsg_problem.cache_clear()
+
+
+def test_a_geotiff_that_says_its_degrees_are_a_projected_crs_is_refused(tmp_path):
+    """What the earlier ortho wrote for "crs": "EPSG:4326": ProjectedCSTypeGeoKey 4326."""
+    import tifffile
+
+    from photolib import Georeference, read_geotiff
+    from photolib.errors import PhotolibError
+    from photolib.geotiff import geotiff_tags
+
+    tags = geotiff_tags(Georeference(100.5, 299.5, 1.0, (4, 4), epsg=32639))
+    tags = [t if t[0] != 34735 else (*t[:3], tuple(4326 if v == 32639 else v for v in t[3]), *t[4:]) for t in tags]
+    path = tmp_path / "old.tif"
+    tifffile.imwrite(path, np.zeros((4, 4), np.uint8), extratags=tags)
+    with pytest.raises(PhotolibError, match=r"old\.tif.*crs EPSG:4326 \(WGS 84\) is a geographic CRS"):
+        read_geotiff(path)
+
+
+@pytest.mark.parametrize("command", ["match", "mosaic", "ortho", "rectify"])
+def test_help_says_what_is_refused_and_the_exit_statuses(command):
+    r = subprocess.run([sys.executable, "-m", "photolib", command, "--help"], capture_output=True, text=True)
+    text = " ".join(r.stdout.split())
+    assert r.returncode == 0 and "Exit status: 0 written; 1 written, but" in text
+    assert "Refused (exit 2) before anything is computed or written" in text and "read-only file" in text
+    assert "130/143 interrupted (nothing replaced)" in text
+    if command != "match":
+        assert "--max-cells" in text and "EPSG:4326 is degrees" in text
+
+
+# --------------------------------------------------------------------------- interrupts
+
+
+def _interrupt(argv, folder, wait_for_temporaries):
+    p = subprocess.Popen([sys.executable, "-m", "photolib", *map(str, argv)], stderr=subprocess.PIPE, text=True)
+    start = time.monotonic()
+    if wait_for_temporaries:
+        while not any(x.name.startswith(".") for x in folder.iterdir()) and p.poll() is None:
+            assert time.monotonic() - start < 120
+            time.sleep(0.02)
+    time.sleep(2.0)
+    assert p.poll() is None, p.communicate()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    return p.returncode, err
+
+
+def test_an_interrupted_mosaic_removes_its_temporaries_and_keeps_the_earlier_outputs(d):
+    (d / "work").mkdir()
+    for f in ("m.tif", "m.tfw", "s.tif", "s.tfw"):
+        (d / f).write_text(f"earlier {f}")
+    before = snapshot(d)
+    argv = mosaic(d, "--gsd", 1, "--workdir", d / "work", "--out", d / "m.tif", "--source", d / "s.tif")
+    code, err = _interrupt(argv, d, True)
+    assert (code, err) == (130, "interrupted (SIGINT)\n")
+    assert snapshot(d) == before and not list((d / "work").iterdir())
+
+
+def test_an_interrupted_match_keeps_the_earlier_ties_file(tmp_path):
+    earlier = tmp_path / "t.json"
+    earlier.write_text('{"earlier": true}')
+    argv = ["match", NGI, "--photos", "0182", "0184", "--upsampling", "2", "--out", earlier]
+    code, err = _interrupt(argv, tmp_path, False)
+    assert (code, err) == (130, "interrupted (SIGINT)\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.json"] and earlier.read_text() == '{"earlier": true}'

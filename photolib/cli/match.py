@@ -68,9 +68,9 @@ project's cameras, photos and "crs" and the tracks as "points": give it to
     + """
 The file is written to a temporary file beside OUT.json and moved into place only when complete:
 a failed or interrupted run leaves an earlier OUT.json as it was.
-Refused before any work: OUT.json that is the project file or an image (links resolved), a
-read-only file, a directory or a missing folder at OUT.json; a photo named twice in --photos,
-fewer than two photos.
+Refused (exit 2) before anything is computed or written: OUT.json that is the project file or
+an image (links resolved), a read-only file, a directory or a missing folder at OUT.json; a
+photo named twice in --photos, fewer than two photos.
 
 Exit status: 0 written; 1 written, but a pair of overlapping photos gave no tie point (named on
 stderr); 2 the input cannot be used, or no tie point at all (nothing written); 130/143

@@ -60,11 +60,11 @@ the orthophotos go through temporary files (in --workdir), one row of tiles at a
 outputs are written to temporary files beside them and moved into place only when all are
 complete (after checking every target once more).
 
-Refused before anything is read: OUT.tif or SRC.tif (or their .tfw) that is the project file,
-the DEM, an image or the other output (links resolved), a missing folder, a directory or a
-read-only file there; a photo named twice in --photos; a project "crs" that is not a projected
-CRS in metres (EPSG:4326 is degrees) or a DEM in another CRS; a --gsd over 10 km, a --tolerance
-over 1000 m. Before anything is computed: a grid of more than --max-cells cells (the message
+Refused (exit 2) before anything is computed or written: OUT.tif or SRC.tif (or their .tfw)
+that is the project file, the DEM, an image or the other output (links resolved), a missing
+folder, a directory or a read-only file there; a photo named twice in --photos; a project
+"crs" that is not a projected CRS in metres (EPSG:4326 is degrees) or a DEM in another CRS; a
+--gsd over 10 km, a --tolerance over 1000 m; a grid of more than --max-cells cells (the message
 gives its size).
 
 Exit status: 0 written; 1 written, but no photo sees any cell (the area misses the photos or the
@@ -81,7 +81,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--photos", nargs="+", metavar="ID", help="the photos of the mosaic (default: all)")
     p.add_argument("--dem", required=True, metavar="DEM", help="DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif)")
     p.add_argument("--out", required=True, metavar="OUT.tif", help="output GeoTIFF (a .tfw is written beside it)")
-    p.add_argument("--gsd", type=cell_size, metavar="G", help="cell size, m (default: the finest nominal GSD)")
+    p.add_argument(
+        "--gsd", type=cell_size, metavar="G", help="cell size, m (default: the finest nominal GSD; at most 1e4)"
+    )
     p.add_argument("--bounds", type=finite_float, nargs=4, metavar=_BOUNDS, help="ground area, m (default: footprints)")
     p.add_argument("--resampling", choices=RESAMPLING, default="bilinear", help="default bilinear")
     p.add_argument("--nodata", type=finite_float, metavar="V", help="value of cells no photo sees (default 0)")

@@ -93,10 +93,10 @@ pixel-centre convention). With --mask, a uint8 GeoTIFF of cell codes:
 Resampling: nearest; bilinear (default); bicubic = Keys' cubic convolution (a = -1/2).
 Outputs are written to temporary files beside them and moved into place only when complete
 (all of them, after checking every target once more).
-Refused before anything is read: an output (or its .tfw) that is an input or another output
-(links resolved), a missing folder, a directory or a read-only file at an output or its .tfw;
-a project "crs" that is not a projected CRS in metres (EPSG:4326 is degrees) or a DEM in
-another CRS; a --gsd over 10 km. Before anything is computed: a grid of more than --max-cells.
+Refused (exit 2) before anything is computed or written: an output (or its .tfw) that is an
+input or another output (links resolved), a missing folder, a directory or a read-only file at
+an output or its .tfw; a project "crs" that is not a projected CRS in metres (EPSG:4326 is
+degrees) or a DEM in another CRS; a --gsd over 10 km; a grid of more than --max-cells cells.
 Exit status: 0 written; 1 written, but no cell has data (the area misses the photo);
 2 the input cannot be used (message on stderr, nothing written); 130/143 interrupted (nothing replaced).
 """
