@@ -22,6 +22,7 @@ from cli_run import run
 import photolib.cli.match as cli_match
 import photolib.cli.mosaic as cli_mosaic
 import photolib.cli.raster as cli_raster
+from photolib import collinearity, load_project
 from photolib.rasterfile import write_image
 from photolib.workbook.datasets import data_path
 from photolib.workbook.scene import load_scene
@@ -307,7 +308,7 @@ def test_a_geographic_crs_is_refused(d, command):
     assert not (d / "o.tif").exists()
 
 
-def test_mosaic_refuses_a_dem_in_another_crs_as_ortho_does(tmp_path):
+def test_mosaic_and_monoplot_refuse_a_dem_in_another_crs_as_ortho_does(tmp_path):
     doc = json.loads(NGI.read_text())
     doc["crs"] = "EPSG:32735"
     for p in doc["photos"].values():
@@ -317,8 +318,11 @@ def test_mosaic_refuses_a_dem_in_another_crs_as_ortho_does(tmp_path):
     code, _, err = run(["mosaic", project, "--dem", NGI_DEM, "--out", tmp_path / "m.tif", "--gsd", 48])
     code2, _, err2 = run(["ortho", project, "--photo", "0182", "--image", NGI_IMAGE, "--dem", NGI_DEM]
                          + ["--out", tmp_path / "o.tif", "--gsd", 48])  # fmt: skip
+    points = tmp_path / "p.csv"
+    points.write_text("point,x,y\na,0.0,0.0\n")
+    code3, _, err3 = run(["monoplot", project, "--photo", "0182", "--dem", NGI_DEM, "--points", points])
     plain_error(code, err, "the DEM is in Lo25 WGS84 + EGM2008 height but")
-    assert err == err2 and "says \"crs\": 'EPSG:32735'" in err and not list(tmp_path.glob("*.tif"))
+    assert err == err2 == err3 and "says \"crs\": 'EPSG:32735'" in err and not list(tmp_path.glob("*.tif"))
 
 
 # --------------------------------------------------------------------------- messages
@@ -435,14 +439,14 @@ def test_help_says_what_is_refused_and_the_exit_statuses(command):
 # --------------------------------------------------------------------------- interrupts
 
 
-def _interrupt(argv, folder, wait_for_temporaries):
+def _interrupt(argv, folder):
+    """SIGINT to ``python -m photolib ARGV`` once its temporaries are in ``folder``: (exit status, stderr)."""
     p = subprocess.Popen([sys.executable, "-m", "photolib", *map(str, argv)], stderr=subprocess.PIPE, text=True)
     start = time.monotonic()
-    if wait_for_temporaries:
-        while not any(x.name.startswith(".") for x in folder.iterdir()) and p.poll() is None:
-            assert time.monotonic() - start < 120
-            time.sleep(0.02)
-    time.sleep(2.0)
+    while not any(x.name.startswith(".") for x in folder.iterdir()) and p.poll() is None:
+        assert time.monotonic() - start < 120
+        time.sleep(0.02)
+    time.sleep(0.5)
     assert p.poll() is None, p.communicate()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
@@ -455,15 +459,62 @@ def test_an_interrupted_mosaic_removes_its_temporaries_and_keeps_the_earlier_out
         (d / f).write_text(f"earlier {f}")
     before = snapshot(d)
     argv = mosaic(d, "--gsd", 1, "--workdir", d / "work", "--out", d / "m.tif", "--source", d / "s.tif")
-    code, err = _interrupt(argv, d, True)
+    code, err = _interrupt(argv, d)
     assert (code, err) == (130, "interrupted (SIGINT)\n")
     assert snapshot(d) == before and not list((d / "work").iterdir())
+
+
+MATCHING = """
+import sys
+import photolib.cli.match as m
+from photolib.cli import main
+real = m.find_tie_points
+def announced(*args, **kwargs):
+    print("matching", flush=True)
+    return real(*args, **kwargs)
+m.find_tie_points = announced
+sys.exit(main(sys.argv[1:]))
+"""
 
 
 def test_an_interrupted_match_keeps_the_earlier_ties_file(tmp_path):
     earlier = tmp_path / "t.json"
     earlier.write_text('{"earlier": true}')
     argv = ["match", NGI, "--photos", "0182", "0184", "--upsampling", "2", "--out", earlier]
-    code, err = _interrupt(argv, tmp_path, False)
-    assert (code, err) == (130, "interrupted (SIGINT)\n")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.json"] and earlier.read_text() == '{"earlier": true}'
+    p = subprocess.Popen(
+        [sys.executable, "-c", MATCHING, *map(str, argv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert p.stdout.readline() == "matching\n"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert (p.returncode, err) == (130, "interrupted (SIGINT)\n")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["t.json"] and earlier.read_text() == '{"earlier": true}'
+
+
+@pytest.mark.parametrize(
+    "model, height, message",
+    [
+        ("collinearity", "-1e7", "the plane Z = -1e+07 m is 1e+07 m below the camera; give the height of the ground"),
+        ("collinearity", "-1e308", "cell size would be 3.29e+305 m"),
+        (
+            "dlt",
+            "-1e12",
+            "the photo's footprint on the ground is 1.46e+12 x 1.45e+12 m; the plane is far from the camera",
+        ),
+    ],
+)
+def test_a_plane_so_far_below_the_camera_that_the_default_cell_is_huge_is_refused(d, tmp_path, model, height, message):
+    """The nominal GSD of a plane 1e308 m below the camera was written as 3.3e305 m cells, exit 1."""
+    gcps = []
+    if model == "dlt":
+        ground = np.array([[700, 500, 100], [1500, 520, 250], [1480, 1200, 130], [720, 1180, 300], [1100, 850, 200]])
+        ground = np.vstack([ground, [[900, 700, 160], [1300, 1000, 280]]])
+        xy = collinearity(load_project(d / "scene.json").photo("1"), ground)
+        lines = [f"g{k},{a},{b},{X},{Y},{Z}" for k, ((a, b), (X, Y, Z)) in enumerate(zip(xy, ground))]
+        (tmp_path / "g.csv").write_text("point,x,y,X,Y,Z\n" + "\n".join(lines) + "\n")
+        gcps = ["--model", "dlt", "--gcps", tmp_path / "g.csv"]
+    argv = ["rectify", d / "scene.json", "--photo", "1", "--image", d / "photo_1.tif", *gcps, "--height", height]
+    code, _, err = run([*argv, "--out", d / "r.tif"])
+    plain_error(code, err, message)
+    assert "more than 10000 m" in err and not (d / "r.tif").exists()

@@ -23,10 +23,18 @@ help texts, arguments, run), in its own module; what they share is in :mod:`phot
 :mod:`~photolib.outputs` (checked inputs, atomic outputs) and
 :mod:`~photolib.interrupts` (Ctrl-C and SIGTERM).
 
-Exit status: 0 when every point was computed, 1 when some points failed (each one is
-reported on stderr with the reason; the others are still printed), 2 when the input
-cannot be used at all (a one- or two-line message on stderr, never a traceback), 130 and
-143 when interrupted by SIGINT (Ctrl-C) and SIGTERM (unfinished outputs removed).
+Every command declares its files (:attr:`~photolib.cli.common.Command.files`), which
+:func:`~photolib.cli.common.run_command` checks before any work: no output (nor the world file
+beside a raster) may be an input or another output, and every output must be replaceable (its
+folder exists; no directory, special file or read-only file at it). The writers (``rectify``,
+``ortho``, ``match``, ``mosaic``) write through :class:`~photolib.outputs.AtomicOutputs`.
+
+Exit status: 0 when every point was computed (every file written), 1 when some points failed
+(each one is reported on stderr with the reason; the others are still printed) or a file was
+written without data (``rectify``, ``ortho``, ``mosaic``: no cell has data; ``match``: a pair of
+overlapping photos gave no tie point), 2 when the input cannot be used at all (a one- or
+two-line message on stderr, never a traceback, nothing written), 130 and 143 when interrupted
+by SIGINT (Ctrl-C) and SIGTERM (unfinished outputs removed).
 
 >>> sorted(COMMANDS)
 ['intersect', 'match', 'monoplot', 'mosaic', 'ortho', 'rectify', 'resect']

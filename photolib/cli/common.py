@@ -65,6 +65,7 @@ __all__ = [
     "add_max_cells_argument",
     "cell_counts",
     "check_grid_size",
+    "check_cell_size",
     "no_data",
     "naming_file",
     "reading",
@@ -378,6 +379,19 @@ def check_grid_size(
             f"{cells * per_cell / 1e9:.3g} GB of pixels), more than --max-cells {max_cells:.3g}: "
             "give a larger --gsd or smaller --bounds (or raise --max-cells)"
         )
+
+
+def check_cell_size(gsd: float, why: str) -> None:
+    """Refuse a default cell size (one the command derived) that is not finite or is over :data:`MAX_GSD`,
+    saying ``why`` it came out so (a plane far from the camera, a footprint too large).
+
+    >>> check_cell_size(3.3e305, "the plane Z = -1e+308 m is 1e+308 m below the camera; give the height of the ground")
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: the output's cell size would be 3.3e+305 m, more than 10000 m: the plane Z = -1e+308 m is 1e+308 m below the camera; give the height of the ground
+    """
+    if not (math.isfinite(gsd) and gsd <= MAX_GSD):
+        raise InputError(f"the output's cell size would be {gsd:.3g} m, more than {MAX_GSD:g} m: {why}")
 
 
 def no_data(err: TextIO, target: object, shares: str, missed: str = "the photo") -> int:

@@ -14,7 +14,7 @@ import numpy as np
 
 from photolib import ProjectFileError, monoplot, read_dem
 
-from .common import Command, Files, load_photo, reading, write_results
+from .common import Command, Files, ground_crs, load_photo, reading, write_results
 from .project import Observations
 from .tables import Constant, Count, Number, PointTable, Table, Text, read_points_csv
 
@@ -35,7 +35,8 @@ Columns:
 
 Points that fail (the loop oscillates on a steep slope facing the camera, lands on a
 hidden surface, the ray leaves the DEM or points above the horizon) are reported on
-stderr with the reason. Exit status: 0 all points; 1 some failed; 2 unusable input.
+stderr with the reason. Refused: a project "crs" that is not a projected CRS in metres, a DEM
+in another CRS. Exit status: 0 all points; 1 some failed; 2 unusable input.
 """
 
 #: CSV columns of the output.
@@ -71,10 +72,11 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``monoplot``; returns the exit status (unusable input is raised as PhotolibError)."""
-    _, points, photo = load_photo(args, "photo")
+    project, points, photo = load_photo(args, "photo")
     ids, xy = read_points_csv(args.points, IMAGE_POINTS) if args.points else _observations(args, points)
     with reading(args.dem, "the DEM"):
         dem = read_dem(args.dem)
+    ground_crs(project, args.file, dem, args.dem)  # the DEM's heights at the project's X, Y
     kwargs = dict(tol=args.tol, interpolation=args.interpolation, errors="flag")
     if args.method == "lecture":
         kwargs.update(max_iter=args.max_iter, history=False)

@@ -24,6 +24,7 @@ from .common import (
     add_max_cells_argument,
     cell_counts,
     cell_size,
+    check_cell_size,
     check_grid_size,
     depth_tolerance,
     finite_float,
@@ -118,6 +119,8 @@ def _grid(
 ) -> Georeference:
     """The common grid, refused above --max-cells before anything is allocated or computed."""
     area, gsd = mosaic_extent(project, ids, dem, gsd=args.gsd, bounds=args.bounds)
+    if not args.gsd:
+        check_cell_size(gsd, "the photos' finest nominal GSD at the DEM's mean height; check the DEM's heights")
     check_grid_size(*cell_counts(*area, gsd), gsd, args.max_cells, lambda: _bytes_per_cell(images[ids[0]]))
     return (
         Georeference.from_bounds(*area, gsd, crs=crs)

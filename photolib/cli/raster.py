@@ -54,6 +54,7 @@ from .common import (
     add_max_cells_argument,
     cell_counts,
     cell_size,
+    check_cell_size,
     check_grid_size,
     depth_tolerance,
     finite_float,
@@ -242,13 +243,19 @@ def _grid_size(args: argparse.Namespace, i: _Inputs, height: float | None) -> tu
     """(columns, rows, cell size) of the output grid from --gsd, --bounds and the defaults, before
     anything is allocated; an estimate (the library's own defaults follow the DEM), or None when the
     library will refuse the geometry itself."""
+    if height is None:  # an orthophoto: the mean terrain height, and the footprint between the lowest and highest
+        top = min(i.dem.max_height, i.photo.Z0 - 1.0)
+        z, levels = min(i.dem.mean_height, i.photo.Z0 - 1.0), (min(i.dem.min_height, top), top)
+    else:
+        z, levels = height, (height,)
     try:
-        if height is None:  # an orthophoto: the mean terrain height, and the footprint between the lowest and highest
-            top = min(i.dem.max_height, i.photo.Z0 - 1.0)
-            z, levels = min(i.dem.mean_height, i.photo.Z0 - 1.0), (min(i.dem.min_height, top), top)
-        else:
-            z, levels = height, (height,)
         gsd = args.gsd or nominal_gsd(i.photo, i.sensor, z)
+    except PhotolibError:
+        return None
+    if not args.gsd:
+        plane = f"the plane Z = {z:g} m" if height is not None else f"the DEM's mean height, {z:g} m,"
+        check_cell_size(gsd, f"{plane} is {i.photo.Z0 - z:.3g} m below the camera; give the height of the ground")
+    try:
         if args.bounds:
             xmin, ymin, xmax, ymax = args.bounds
         else:
@@ -452,11 +459,17 @@ def _fitted_grid(args: argparse.Namespace, i: _Inputs, corners: np.ndarray | Non
     """The output grid as the library makes it (the corners' bounding box, or --bounds, at --gsd or the
     cell size that keeps the pixel count), with the project's CRS; refused above --max-cells. None
     when a corner does not reach the ground (the library says why)."""
-    if corners is None or not np.all(np.isfinite(corners)):
+    if corners is None:
         return None
+    far = "the plane is far from the camera: give the height of the ground" if args.model == "dlt" else "check the GCPs"
+    if not np.all(np.isfinite(corners)):
+        raise InputError(f"the photo's corners on the ground are not finite numbers ({far})")
     x, y = corners[:, 0], corners[:, 1]
-    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     gsd = args.gsd or float(np.sqrt(area / (i.sensor.width_px * i.sensor.height_px)))
+    if not args.gsd:
+        check_cell_size(gsd, f"the photo's footprint on the ground is {np.ptp(x):.3g} x {np.ptp(y):.3g} m; {far}")
     xmin, ymin, xmax, ymax = args.bounds or (*corners.min(axis=0), *corners.max(axis=0))
     _refuse_size(args, i, *cell_counts(xmin, ymin, xmax, ymax, gsd), gsd)
     return Georeference.from_bounds(xmin, ymin, xmax, ymax, gsd, crs=i.crs)
