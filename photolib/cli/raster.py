@@ -6,9 +6,12 @@ beside it (:func:`photolib.rectify_object_space`, :func:`photolib.orthophoto`). 
 --model homography|dlt`` fits the photo-to-ground transformation to the photo's ground control
 points instead of using an orientation (:func:`photolib.rectify_with_homography`,
 :func:`photolib.rectify_with_dlt`; the GCPs as ``resect`` reads them, :mod:`photolib.cli.gcps`)
-and reports the fit on stdout. A one-line summary goes to stdout. The outputs are written
-atomically (:mod:`photolib.outputs`) and the grid's size is checked before the library
-allocates it. Exit status 0 on success, 1 when no cell of the output has data, 2 when the input
+and reports the fit on stdout; nonsense is refused, not rectified: GCP image coordinates
+outside the photo's format (pixels given as mm), a fit that mirrors the photo (X and Y swapped),
+a DLT plane at or above the DLT's projection centre. A one-line summary goes to stdout. The
+files are checked before any work (:func:`files`, :func:`photolib.cli.common.check_files`), the
+outputs written atomically (:mod:`photolib.outputs`), and the grid's size and cell size are
+checked before the library allocates it. Exit status 0 on success, 1 when no cell of the output has data, 2 when the input
 cannot be used (one or two lines on stderr, never a traceback).
 """
 
