@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 from typing import TextIO
 
-from photolib import RESAMPLING, Georeference, ImageFileError, InputError, read_dem, read_image
+from photolib import RESAMPLING, Georeference, ImageFileError, InputError, image_header, read_dem
 from photolib.mosaic import NO_PHOTO, mosaic, mosaic_extent
 from photolib.outputs import AtomicOutputs
 
@@ -108,10 +108,10 @@ def files(args: argparse.Namespace) -> Files:
 
 
 def _bytes_per_cell(image: Path) -> int:
-    """Bytes of one mosaic cell: the first image's sample size times its bands (read only for the message)."""
+    """Bytes of one mosaic cell: the first image's sample size times its bands (from its header, for the message)."""
     with reading(image, "the image"):
-        a = read_image(image)
-    return a.dtype.itemsize * (a.shape[2] if a.ndim == 3 else 1)
+        header = image_header(image)
+    return header.dtype.itemsize * (header.shape[2] if len(header.shape) == 3 else 1)
 
 
 def _grid(

@@ -35,6 +35,7 @@ from photolib import (
     PhotolibError,
     dlt_resection,
     image_footprint,
+    image_header,
     nominal_gsd,
     orthophoto,
     projective_transformation,
@@ -236,8 +237,8 @@ def _inputs(args: argparse.Namespace) -> _Inputs:
             dem = read_dem(args.dem)
         ground_crs(project, args.file, dem, args.dem)
     with reading(args.image, "the image"):
+        sensor.check_image(image_header(args.image), what=f"image '{args.image}'")  # its size, before decoding
         image = read_image(args.image)
-    sensor.check_image(image, what=f"image '{args.image}'")
     mask = Path(args.mask) if args.mask else None
     return _Inputs(Path(args.out), mask, photo, sensor, image, crs, dem, gcps)
 
