@@ -29,7 +29,7 @@ cannot be used at all (a one- or two-line message on stderr, never a traceback),
 143 when interrupted by SIGINT (Ctrl-C) and SIGTERM (unfinished outputs removed).
 
 >>> sorted(COMMANDS)
-['intersect', 'match', 'monoplot', 'mosaic', 'ortho', 'rectify', 'resect']
+['import', 'intersect', 'match', 'monoplot', 'mosaic', 'ortho', 'rectify', 'resect']
 >>> build_parser().parse_args(["ortho", "p.json", "--photo", "1", "--image", "i.png", "--dem", "d.tif",
 ...                            "--out", "o.tif", "--bounds", "-1e2", "-.5", "1000", "1E3"]).bounds
 [-100.0, -0.5, 1000.0, 1000.0]
@@ -48,7 +48,7 @@ from typing import TextIO
 
 from photolib.interrupts import Interrupted, handling_interrupts
 
-from . import intersect, match, monoplot, mosaic, raster, resect
+from . import importer, intersect, match, monoplot, mosaic, raster, resect
 from .common import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE, Command, run_command
 
 __all__ = [
@@ -69,7 +69,7 @@ EXIT_SIGINT, EXIT_SIGTERM = 130, 143
 COMMANDS: dict[str, Command] = {
     c.name: c
     for c in (intersect.COMMAND, monoplot.COMMAND, resect.COMMAND, raster.RECTIFY, raster.ORTHO)
-    + (match.COMMAND, mosaic.COMMAND)
+    + (match.COMMAND, mosaic.COMMAND, importer.COMMAND)
 }
 
 #: A negative number as a value (``--bounds -1e2 0 1000 1000``), exponents and leading dots included.
