@@ -134,6 +134,12 @@ def parse_camera_line(line: str, *, pixel_size: float, where: str = "cameras.txt
     ------
     InputError
         An unknown model, a wrong number of parameters, a size or parameter that is not a number.
+
+    Examples
+    --------
+    >>> cam = parse_camera_line("3 OPENCV 800 600 700 700 410.5 300 -0.1 0.01 0 0", pixel_size=0.005)
+    >>> cam.camera, cam.lens.kind.value                 # x0 = (410 - 399.5) px x 0.005 mm
+    (Camera(x0=0.0525, y0=0.0, f=3.5, name='3'), 'brown')
     """
     words = line.split()
     if len(words) < 4:
@@ -182,10 +188,18 @@ def _lines(path: Path) -> list[tuple[int, str]]:
 def read_cameras_txt(
     path: str | Path, *, pixel_size: float | None = None, images: dict[str, Path] | None = None
 ) -> dict[str, ImportedCamera]:
-    """The cameras of a COLMAP ``cameras.txt``: id -> :class:`~photolib.imported.ImportedCamera`.
+    r"""The cameras of a COLMAP ``cameras.txt``: id -> :class:`~photolib.imported.ImportedCamera`.
 
     ``pixel_size`` (mm) for all; default :func:`photolib.exif.pixel_size_for` (the images' EXIF, the camera
     table, the default), the EXIF read from ``images`` (camera id -> one of its images) when given.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "cameras.txt"
+    >>> _ = path.write_text("# CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n1 SIMPLE_PINHOLE 800 600 700 400 300\n")
+    >>> read_cameras_txt(path)["1"].pixel_size_from
+    'default 0.005 mm (no --pixel-size, no EXIF focal-plane resolution, camera not in the table); COLMAP SIMPLE_PINHOLE'
     """
     path = Path(path)
     out = {}
@@ -209,10 +223,19 @@ def read_cameras_txt(
 
 
 def read_images_txt(path: str | Path) -> list[tuple[str, str, np.ndarray, np.ndarray, str, list]]:
-    """The images of a COLMAP ``images.txt``: (image id, camera id, M, centre, name, points2D) each.
+    r"""The images of a COLMAP ``images.txt``: (image id, camera id, M, centre, name, points2D) each.
 
     ``M`` is photolib's rotation (diag(1, -1, -1) R), ``centre`` = -R^T t, ``points2D`` the list of
     (x, y, point3D id) as COLMAP writes them (x, y from the pixel grid's corner).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "images.txt"
+    >>> _ = path.write_text("1 0 1 0 0 0 0 10 1 a.jpg\n400.5 300.5 7 10 10 -1\n")   # 180 deg about x: looking down
+    >>> image_id, camera_id, M, centre, name, points = read_images_txt(path)[0]
+    >>> (centre + 0.0).tolist(), (M.round(12) + 0.0).tolist(), points
+    ([0.0, 0.0, 10.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [(400.5, 300.5, '7'), (10.0, 10.0, '-1')])
     """
     path = Path(path)
     lines = _lines(path)
@@ -253,7 +276,7 @@ def _tie_points(images: list, photo_ids: dict[str, str]) -> dict[str, dict[str, 
 def import_colmap(
     folder: str | Path, *, crs: str | None = None, pixel_size: float | None = None, images: str | Path | None = None
 ) -> ImportedProject:
-    """Import a COLMAP text model folder (``cameras.txt``, ``images.txt``).
+    r"""Import a COLMAP text model folder (``cameras.txt``, ``images.txt``).
 
     Parameters
     ----------
@@ -270,6 +293,16 @@ def import_colmap(
     Returns
     -------
     ImportedProject
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = (folder / "cameras.txt").write_text("1 SIMPLE_PINHOLE 800 600 700 400 300\n")
+    >>> _ = (folder / "images.txt").write_text("1 0 1 0 0 0 0 10 1 a.jpg\n400.5 300.5 7\n2 0 1 0 0 -5 0 10 1 b.jpg\n300 300.5 7\n")
+    >>> project = import_colmap(folder)
+    >>> project.crs, project.points                     # COLMAP's pixel coordinates minus 0.5
+    (None, {'7': {'a': (400.0, 300.0), 'b': (299.5, 300.0)}})
     """
     folder = Path(folder)
     if not (folder / "cameras.txt").is_file() and (folder / "cameras.bin").is_file():

@@ -119,6 +119,13 @@ class PhotoTags:
         DJI's DewarpFlag = 1: the image was already undistorted.
     xmp : dict
         Every XMP property, ``{namespace}name`` -> text.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> tags = read_photo_tags(data_path("odm/images/100_0005_0140.tif"))
+    >>> tags.full_size, tags.calibrated, tags.dewarp[:4]
+    ((5472, 3648), (3666.666504, 2736.0, 1824.0), (3657.02, 3650.62, -4.03, 23.1))
     """
 
     path: Path
@@ -277,6 +284,12 @@ def read_photo_tags(path: str | Path) -> PhotoTags:
     ------
     InputError
         The file is missing or not a readable TIFF or JPEG (naming it).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> read_photo_tags(data_path("odm/images/100_0005_0136.tif")).gimbal     # roll, pitch, yaw
+    (0.0, -60.0, -175.8)
     """
     path = Path(path)
     if not path.is_file():
@@ -494,6 +507,13 @@ def import_exif(paths: list[str | Path], *, crs: str | None = None, pixel_size: 
     ------
     InputError
         A photo without a GPS position, gimbal angles or a focal length (naming it).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> project = import_exif(sorted((data_path("odm/PROVENANCE.md").parent / "images").glob("*.tif")))
+    >>> project.rough, project.crs, [round(a, 2) for a in project.photos["100_0005_0018"].angles_deg]
+    (True, 'EPSG:32651', [-2.17, -29.93, -94.33])
     """
     tags = [read_photo_tags(p) for p in paths]
     for t in tags:

@@ -106,6 +106,14 @@ class LocalFrame:
         The origin's ECEF coordinates, m.
     axes : ndarray, shape (3, 3)
         ECEF = origin + axes @ (e, n, u): columns east, north, up.
+
+    Examples
+    --------
+    >>> frame = LocalFrame(0.0, 90.0)                  # on the equator at 90 E: east is -X, up is +Y
+    >>> (frame.axes[:, 0].round(12) + 0.0).tolist(), (frame.axes[:, 2].round(12) + 0.0).tolist()
+    ([-1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    >>> frame.to_ecef([[0.0, 0.0, 10.0]]).round(6).tolist()
+    [[0.0, 6378147.0, 0.0]]
     """
 
     lat: float
@@ -160,6 +168,11 @@ def crs_object(text: object) -> object:
     ------
     InputError
         Text pyproj cannot read, a geographic (degree) CRS, or axes not in metres.
+
+    Examples
+    --------
+    >>> crs_object("EPSG:32651").name, len(crs_object("EPSG:32651").axis_info)
+    ('WGS 84 / UTM zone 51N', 3)
     """
     from pyproj import CRS
     from pyproj.exceptions import CRSError
@@ -232,17 +245,36 @@ def _transformer(src: object, dst: object) -> Transform:
 
 
 def ecef_to_crs(crs: object) -> Transform:
-    """The map geocentric (ECEF, WGS 84) X, Y, Z (m) -> the projected ``crs`` (E, N, ellipsoidal h)."""
+    """The map geocentric (ECEF, WGS 84) X, Y, Z (m) -> the projected ``crs`` (E, N, ellipsoidal h).
+
+    Examples
+    --------
+    >>> ecef_to_crs(crs_object("EPSG:32631"))(geodetic_to_ecef(0.0, 3.0, 5.0)[None]).round(6).tolist()
+    [[500000.0, 0.0, 5.0]]
+    """
     return _transformer("EPSG:4978", crs)
 
 
 def geographic_to_crs(crs: object) -> Transform:
-    """The map (longitude, latitude in degrees, ellipsoidal height in m) on WGS 84 -> the projected ``crs``."""
+    """The map (longitude, latitude in degrees, ellipsoidal height in m) on WGS 84 -> the projected ``crs``.
+
+    Examples
+    --------
+    >>> geographic_to_crs(crs_object("EPSG:32631"))(np.array([[3.0, 0.0, 5.0]])).round(6).tolist()
+    [[500000.0, 0.0, 5.0]]
+    """
     return _transformer("EPSG:4979", crs)
 
 
 def crs_to_crs(src: object, dst: object) -> Transform:
-    """The map between two projected CRSs (:func:`crs_object`), heights passed on as ellipsoidal heights."""
+    """The map between two projected CRSs (:func:`crs_object`), heights passed on as ellipsoidal heights.
+
+    Examples
+    --------
+    >>> to_32 = crs_to_crs(crs_object("EPSG:32631"), crs_object("EPSG:32632"))
+    >>> [round(float(v), 3) for v in to_32(np.array([[500000.0, 0.0, 5.0]]))[0]]   # 3 E from zone 32 (9 E)
+    [-168881.689, 0.0, 5.0]
+    """
     return _transformer(src, dst)
 
 
@@ -284,6 +316,13 @@ def reproject_orientation(
         In the target frame.
     M : ndarray, shape (n, 3, 3)
         Target-frame -> image rotations: M U^T, U the rotation part of the map's Jacobian at the centre.
+
+    Examples
+    --------
+    >>> turn = np.array([[0.0, -2.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0]])   # a quarter turn with scale 2
+    >>> centres, M = reproject_orientation(lambda p: p @ turn.T, np.array([[1.0, 0.0, 0.0]]), np.eye(3)[None])
+    >>> centres.tolist(), M[0].round(12).tolist()
+    ([[0.0, 2.0, 0.0]], [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     """
     c = np.atleast_2d(np.asarray(centres, dtype=float))
     M = np.asarray(M, dtype=float).reshape(-1, 3, 3)

@@ -178,6 +178,12 @@ class ImportedCamera:
         The distortion (None: a distortion-free pinhole camera).
     pixel_size_from : str
         Where the pixel size came from (``--pixel-size``, an EXIF tag, the camera table, the default).
+
+    Examples
+    --------
+    >>> cam = ImportedCamera("c", Camera(0.0, 0.01, 8.8), Sensor(1368, 912, 0.00965), None, "--pixel-size")
+    >>> cam.entry()
+    {'x0': 0.0, 'y0': 0.01, 'f': 8.8, 'sensor': {'width_px': 1368, 'height_px': 912, 'pixel_size': 0.00965}, 'pixel_size_from': '--pixel-size'}
     """
 
     id: str
@@ -216,6 +222,13 @@ class ImportedPhoto:
         Perspective centre (X0, Y0, Z0) in the ground CRS, m.
     image : Path, optional
         The photo's image file, if found.
+
+    Examples
+    --------
+    >>> from photolib.rotation import rotation_matrix
+    >>> photo = ImportedPhoto("p", "c", rotation_matrix(2, 3, 6.1, "deg"), np.array([1114.0, 862.0, 1600.0]))
+    >>> [round(a, 9) for a in photo.angles_deg]
+    [2.0, 3.0, 6.1]
     """
 
     id: str
@@ -269,6 +282,13 @@ class ImportedProject:
     notes : list of str
         What the user should know (where numbers came from, what was left out); in ``"note"``.
     title : str
+
+    Examples
+    --------
+    >>> cam = ImportedCamera("c", Camera(0.0, 0.0, 8.8), Sensor(1368, 912, 0.00965), None, "--pixel-size")
+    >>> photo = ImportedPhoto("p", "c", np.eye(3), np.array([0.0, 0.0, 100.0]))
+    >>> ImportedProject("exif", "a.jpg", {"c": cam}, {"p": photo}, "EPSG:32651", rough=True).summary()[1:]
+    ['1 photos, 1 camera(s), crs EPSG:32651', "camera 'c': f = 8.8000 mm, 1368 x 912 px of 0.00965 mm (--pixel-size), lens no distortion", '1 photo(s) without an image file found: p', 'ROUGH orientation: GPS position and gimbal angles, not adjusted (errors of metres and degrees)']
     """
 
     kind: str
@@ -353,6 +373,16 @@ def read_json_file(path: str | os.PathLike, what: str) -> object:
     ------
     InputError
         Missing, not a regular file, not UTF-8, not JSON, or a repeated key.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "r.json"
+    >>> _ = path.write_text('{"shots": {}, "shots": {}}')
+    >>> read_json_file(path, "the reconstruction")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    photolib.errors.InputError: .../r.json: the reconstruction has the key 'shots' twice in one object
     """
     try:
         data = read_project_bytes(path)
@@ -417,7 +447,14 @@ def table_pixel_size(model: str | None, width_px: int, height_px: int) -> tuple[
 
 
 def find_image(folders: list[Path], name: str) -> Path | None:
-    """The image file called ``name`` (or ``name`` with an image suffix) in the first of ``folders`` that has it."""
+    """The image file called ``name`` (or ``name`` with an image suffix) in the first of ``folders`` that has it.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> find_image([data_path("odm/PROVENANCE.md").parent / "images"], "100_0005_0018").name
+    '100_0005_0018.tif'
+    """
     suffixes = ("", ".tif", ".tiff", ".jpg", ".jpeg", ".png", ".JPG", ".JPEG", ".TIF", ".TIFF", ".PNG")
     for folder in folders:
         for suffix in suffixes:
@@ -434,6 +471,19 @@ def write_project_document(doc: Mapping, path: str | os.PathLike) -> None:
     ------
     InputError
         The file cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "p.json"
+    >>> write_project_document({"title": "t", "points": {"1": {"a": [1.5, 2.0]}}}, path)
+    >>> print(path.read_text(), end="")
+    {
+     "title": "t",
+     "points": {
+     "1": {"a": [1.5, 2.0]}
+     }
+    }
     """
     doc = dict(doc)
     points = doc.pop("points", None)

@@ -95,6 +95,14 @@ def detect_source(paths: list[str | Path]) -> tuple[str, list[Path]]:
     ------
     InputError
         A missing path, or paths that are none of the formats (naming them).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> ngi = data_path("ngi/dem.tif").parent
+    >>> kind, paths = detect_source([ngi / "camera_pos_ori.txt", ngi / "ngi_int_param.yaml"])
+    >>> kind, [p.name for p in paths]
+    ('orthority', ['ngi_int_param.yaml', 'camera_pos_ori.txt'])
     """
     paths = [Path(p) for p in paths]
     if not paths:
@@ -122,6 +130,8 @@ def detect_source(paths: list[str | Path]) -> tuple[str, list[Path]]:
             return "colmap", [p.parent]
         if p.suffix.lower() in INTERIOR_SUFFIXES:
             raise InputError(f"{p}: orthority's interior parameters need the exterior file too (a .csv or .geojson)")
+        if p.suffix.lower() in (".csv", ".geojson", ".txt"):
+            raise InputError(f"{p}: orthority's exterior parameters need the interior parameter file too (a .yaml)")
     raise InputError(
         f"{', '.join(map(str, paths))}: none of the formats photolib imports ({'; '.join(SOURCE_KINDS.values())})"
     )
@@ -153,12 +163,24 @@ def import_source(
     Returns
     -------
     ImportedProject
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> project = import_source([data_path("odm/PROVENANCE.md").parent])
+    >>> project.kind, project.crs, len(project.photos), project.rough
+    ('odm', 'EPSG:32651', 4, False)
     """
     kind, found = detect_source(paths)
     options = {"crs": crs, "pixel_size": pixel_size}
     if kind == "exif":
         if images is not None:
             raise InputError("--images is for the other sources: EXIF's photos are the images")
+        if len(paths) == 1 and Path(paths[0]).is_dir():
+            try:
+                return import_exif(found, **options)
+            except InputError as e:
+                raise InputError(f"{paths[0]}: read as a folder of photos (their EXIF/XMP tags): {e}") from None
         return import_exif(found, **options)
     if kind == "odm":
         return import_odm(found[0], images=images, **options)

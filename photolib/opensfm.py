@@ -122,6 +122,13 @@ class Reconstruction:
         The ids of the reconstructed 3D points (tracks).
     others : int
         How many further (smaller) reconstructions the file holds (not imported).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> rec = read_reconstruction(data_path("odm/opensfm/reconstruction.json"))
+    >>> rec.reference, len(rec.shots), rec.others
+    ((24.680944366323203, 120.9505624780138, 0.0), 4, 0)
     """
 
     path: Path
@@ -140,6 +147,13 @@ def read_reconstruction(path: str | Path) -> Reconstruction:
     InputError
         Not JSON, not a list of reconstructions, no shots, a shot without a valid rotation,
         translation or camera; each message names the file and the entry.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> M, centre, camera = read_reconstruction(data_path("odm/opensfm/reconstruction.json")).shots["100_0005_0018"]
+    >>> centre.round(3).tolist(), camera                  # -R^T t, in ODM's local frame
+    ([114.19, -75.531, 186.56], 'v2 dji fc6310r 5472 3648 brown 0.6666')
     """
     path = Path(path)
     doc = read_json_file(path, "the OpenSfM reconstruction")
@@ -249,7 +263,7 @@ def opensfm_lens(entry: object, *, name: str, pixel_size: float) -> tuple[Camera
 
 
 def read_tracks(path: Path, rec: Reconstruction, cameras: dict[str, ImportedCamera]) -> dict:
-    """The tie observations of OpenSfM's ``tracks.csv``: track id -> shot id -> (col, row) px.
+    r"""The tie observations of OpenSfM's ``tracks.csv``: track id -> shot id -> (col, row) px.
 
     Only tracks the reconstruction triangulated (its ``"points"``), in its shots, seen in two or more.
 
@@ -257,6 +271,20 @@ def read_tracks(path: Path, rec: Reconstruction, cameras: dict[str, ImportedCame
     ------
     InputError
         An unknown version line or a malformed row (naming the line).
+
+    Examples
+    --------
+    >>> import json, math, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> shot = {"rotation": [math.pi, 0, 0], "translation": [0, 0, 50], "camera": "c"}
+    >>> rec = [{"cameras": {"c": {"projection_type": "perspective", "width": 100, "height": 80, "focal": 1.0}},
+    ...         "shots": {"a": shot, "b": shot}, "points": {"7": {}}}]
+    >>> _ = (folder / "reconstruction.json").write_text(json.dumps(rec))
+    >>> row = "{}\t7\t0\t{}\t0.0\t0.01\t1\t1\t1\t-1\t-1"
+    >>> _ = (folder / "tracks.csv").write_text("\n".join(["OPENSFM_TRACKS_VERSION_v2", row.format("a", 0.0), row.format("b", 0.1)]))
+    >>> cams = {"c": import_opensfm(folder / "reconstruction.json").cameras["c"]}
+    >>> read_tracks(folder / "tracks.csv", read_reconstruction(folder / "reconstruction.json"), cams)
+    {'7': {'a': (49.5, 39.5), 'b': (59.5, 39.5)}}
     """
     lines = path.read_text(encoding="utf-8-sig").splitlines()
     fields_per_version = {
@@ -356,6 +384,21 @@ def import_opensfm(
     -------
     ImportedProject
         Centres and rotations exactly in the CRS (:func:`photolib.geodesy.reproject_orientation`).
+
+    Examples
+    --------
+    A camera 50 m above reference_lla on the equator at 3 E (UTM 31's central meridian), looking down:
+
+    >>> import json, math, tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "reconstruction.json"
+    >>> shot = {"rotation": [math.pi, 0, 0], "translation": [0, 0, 50], "camera": "c"}
+    >>> camera = {"projection_type": "perspective", "width": 100, "height": 80, "focal": 1.0}
+    >>> ref = {"latitude": 0.0, "longitude": 3.0, "altitude": 0.0}
+    >>> _ = path.write_text(json.dumps([{"cameras": {"c": camera}, "shots": {"a": shot}, "reference_lla": ref}]))
+    >>> project = import_opensfm(path, pixel_size=0.01)
+    >>> p = project.photos["a"]
+    >>> project.crs, (p.centre.round(6) + 0.0).tolist(), [round(a, 9) + 0.0 for a in p.angles_deg]
+    ('EPSG:32631', [500000.0, 0.0, 50.0], [0.0, 0.0, 0.0])
     """
     rec = read_reconstruction(path)
     folders = _image_folders(images, rec.path.parent / "images", rec.path.parent.parent / "images")
@@ -400,6 +443,12 @@ def geotiff_crs(path: Path) -> str:
     ------
     InputError
         The header cannot be read, or holds no projected CRS photolib knows.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> geotiff_crs(data_path("ngi/dem.tif"))               # a user-defined transverse Mercator (Lo25)
+    '+proj=tmerc +lat_0=0 +lon_0=25 +k=1 +x_0=0 +y_0=0 +datum=WGS84 +units=m'
     """
     import tifffile
 
@@ -425,6 +474,12 @@ def odm_crs(folder: Path, reference: tuple[float, float, float] | None) -> tuple
     ------
     InputError
         A DSM or coords.txt that cannot be read, or that has no CRS photolib knows.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> odm_crs(data_path("odm/PROVENANCE.md").parent, None)
+    ('EPSG:32651', 'the CRS of odm_dem/dsm.tif')
     """
     for name in ("dsm.tif", "dtm.tif"):
         dem = folder / "odm_dem" / name
@@ -465,6 +520,13 @@ def import_odm(
     -------
     ImportedProject
         UTM = the whole-metre point of ``reference_lla`` + the local coordinates, rotations as they are.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> project = import_odm(data_path("odm/PROVENANCE.md").parent)
+    >>> project.crs, project.photos["100_0005_0140"].centre.round(3).tolist()
+    ('EPSG:32651', [292722.239, 2731034.5, 186.505])
     """
     folder = Path(folder)
     rec = read_reconstruction(folder / "opensfm" / "reconstruction.json")

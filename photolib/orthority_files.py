@@ -97,6 +97,12 @@ class ExteriorRow:
         ``position`` is latitude, longitude, altitude.
     rpy : bool
         ``angles`` are roll, pitch, yaw.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> read_exterior_csv(data_path("odm/io/odm_xyz_opk.csv"))[0].angles       # orthority's printed degrees
+    (28.831, 0.94, 1.782)
     """
 
     name: str
@@ -120,6 +126,13 @@ def read_interior_yaml(path: str | Path, *, pixel_size: float | None = None) -> 
     ------
     InputError
         Not YAML, an unknown type, a missing key, a coefficient photolib has no model for.
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> camera = read_interior_yaml(data_path("ngi/ngi_int_param.yaml"))["Integraph DMC"]
+    >>> camera.pixel_size_from
+    'sensor_size 92.16 x 165.888 / im_size 640 x 1152 px'
     """
     import yaml
 
@@ -229,6 +242,13 @@ def read_exterior_csv(path: str | Path, *, radians: bool = False) -> list[Exteri
     ------
     InputError
         No filename, position or angle fields, a value that is not a number (naming the line).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> row = read_exterior_csv(data_path("ngi/camera_pos_ori.txt"))[0]      # no header: the legacy order
+    >>> row.name, row.position, row.angles
+    ('3324c_2015_1004_05_0182_RGB', (-55094.50448, -3727407.03748, 5258.30793), (-0.349216, 0.298484, -179.086702))
     """
     path = Path(path)
     if not path.is_file():
@@ -281,7 +301,19 @@ def _numbers(cells: list[str], where: str) -> list[float]:
 
 
 def read_exterior_geojson(path: str | Path) -> tuple[list[ExteriorRow], str]:
-    """The rows and the ``world_crs`` of an orthority GeoJSON exterior parameter file (``opk`` in radians)."""
+    """The rows and the ``world_crs`` of an orthority GeoJSON exterior parameter file (``opk`` in radians).
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "ext.geojson"
+    >>> props = {"filename": "a.tif", "camera": None, "xyz": [1.0, 2.0, 3.0], "opk": [0.0, 0.0, math.pi / 2]}
+    >>> feature = {"type": "Feature", "properties": props, "geometry": {"type": "Point", "coordinates": [0, 0, 0]}}
+    >>> _ = path.write_text(json.dumps({"type": "FeatureCollection", "world_crs": "EPSG:32651", "features": [feature]}))
+    >>> rows, crs = read_exterior_geojson(path)
+    >>> rows[0].angles, crs
+    ((0.0, 0.0, 90.0), 'EPSG:32651')
+    """
     path = Path(path)
     doc = read_json_file(path, "orthority's exterior parameters")
     if not (isinstance(doc, dict) and doc.get("type") == "FeatureCollection" and isinstance(doc.get("features"), list)):
@@ -379,6 +411,15 @@ def import_orthority(
         The images' folder (default: the exterior file's folder).
     radians : bool
         The CSV's angles are radians (orthority's ``--radians``).
+
+    Examples
+    --------
+    >>> from photolib.workbook.datasets import data_path
+    >>> ngi = data_path("ngi/dem.tif").parent
+    >>> lo25 = (ngi / "ngi_xyz_opk.prj").read_text()    # no .prj of the same name: x, y, z are in --crs
+    >>> project = import_orthority(ngi / "ngi_int_param.yaml", ngi / "camera_pos_ori.txt", crs=lo25)
+    >>> project.crs, [round(a, 6) for a in project.photos["3324c_2015_1004_05_0182_RGB"].angles_deg]
+    ('+proj=tmerc +lat_0=0 +lon_0=25 +k=1 +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs=True', [-0.349216, 0.298484, -179.086702])
     """
     cameras = read_interior_yaml(interior, pixel_size=pixel_size)
     exterior = Path(exterior)

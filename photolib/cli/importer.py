@@ -27,8 +27,8 @@ _HELP = f"""\
 Import another tool's project (cameras, oriented photos, tie observations) into a photolib project file.
 
 SOURCE (the kind is found from the path):
-  DIR with opensfm/reconstruction.json   an OpenDroneMap dataset. ODM writes the reconstruction in a
-                  frame aligned with its UTM grid: east/north/up offsets from a UTM point with whole-metre
+  DIR with opensfm/reconstruction.json   an OpenDroneMap dataset. ODM writes the reconstruction in
+                  its UTM-aligned frame: east/north/up offsets from a UTM point with whole-metre
                   coordinates whose geodetic position is reference_lla. UTM = that point + the local
                   coordinates; the CRS is odm_dem/dsm.tif's (else odm_georeferencing/coords.txt's, else
                   the UTM zone of reference_lla).
