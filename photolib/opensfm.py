@@ -419,7 +419,8 @@ def import_opensfm(
         0,
         f"Topocentric frame at reference_lla ({lat}, {lon}, {alt} m, WGS 84) moved into {project.crs} through "
         "geocentric coordinates: centres exactly, rotations by the rotation part of the map's Jacobian at each "
-        "centre (the grid convergence included); Z is the ellipsoidal height.",
+        "centre (the grid convergence included); Z is reference_lla's altitude plus the height above its "
+        "ellipsoid point (OpenSfM takes GPS altitudes as ellipsoidal heights).",
     )
     if _whole_metres(geographic_to_crs(crs_object(utm_crs_at(lat, lon))), lon, lat, alt) is not None:
         project.notes.append(
@@ -541,7 +542,8 @@ def import_odm(
     M = np.array([s[0] for s in rec.shots.values()])
     notes = [
         f"OpenDroneMap's UTM-aligned frame: {label} ({where}) = ({offset[0]:.3f}, {offset[1]:.3f}, {alt:g}) + the "
-        f"local coordinates, rotations unchanged; reference_lla ({lat}, {lon}) is that point."
+        f"local coordinates, rotations unchanged; reference_lla ({lat}, {lon}) projects to ({E:.4f}, {N:.4f})"
+        + (", whole metres as ODM writes it (checked to 1 mm)." if whole is not None else ".")
     ]
     if whole is None:
         notes.append(

@@ -67,6 +67,11 @@ def ground():
 def model(odm, ground, tmp_path_factory):
     folder = tmp_path_factory.mktemp("colmap") / "sparse"
     folder.mkdir()
+    return write_model(folder, odm, ground)
+
+
+def write_model(folder, odm, ground):
+    """cameras.txt and images.txt of the ODM block (one FULL_OPENCV camera), the ground points projected."""
     f, cx, cy = colmap_params()
     c = CAMERA
     cams = [

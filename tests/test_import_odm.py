@@ -114,6 +114,7 @@ def test_the_document_has_the_projects_conventions(odm, tmp_path):
     assert set(photo) == {"camera", "omega", "phi", "kappa", "X0", "Y0", "Z0", "image"}
     assert (tmp_path / photo["image"]).resolve() == (ODM / "images" / "100_0005_0018.tif").resolve()
     assert "(292632.000, 2731169.000, 0)" in doc["note"] and "Warning" not in doc["note"]
+    assert "projects to (292632.0000, 2731169.0000), whole metres as ODM writes it (checked to 1 mm)" in doc["note"]
 
 
 def test_the_written_project_loads_and_intersects(odm, tmp_path):
@@ -152,3 +153,33 @@ def test_read_reconstruction_gives_photolibs_rotation():
     M, centre, camera = rec.shots["100_0005_0142"]
     assert camera == "v2 dji fc6310r 5472 3648 brown 0.6666" and M.shape == (3, 3)
     assert abs(np.linalg.det(M) - 1) < 1e-12
+
+
+@pytest.fixture
+def odm_copy(tmp_path):
+    import shutil
+
+    folder = tmp_path / "odm"
+    shutil.copytree(ODM, folder, ignore=shutil.ignore_patterns("images"))
+    return folder
+
+
+def test_the_crs_from_coords_txt_or_the_utm_zone(odm_copy):
+    (odm_copy / "odm_dem" / "dsm.tif").unlink()
+    (odm_copy / "odm_georeferencing").mkdir()
+    (odm_copy / "odm_georeferencing" / "coords.txt").write_text("WGS84 UTM 51N\n292632 2731169\n")
+    project = import_odm(odm_copy)
+    assert project.crs == "EPSG:32651" and "odm_georeferencing/coords.txt" in project.notes[0]
+    (odm_copy / "odm_georeferencing" / "coords.txt").unlink()
+    project = import_odm(odm_copy)
+    assert project.crs == "EPSG:32651" and "the UTM zone of reference_lla (no DSM found)" in project.notes[0]
+    assert project.photos["100_0005_0018"].image is None
+
+
+def test_a_reference_off_whole_metres_is_said(odm_copy):
+    path = odm_copy / "opensfm" / "reconstruction.json"
+    doc = json.loads(path.read_text())
+    doc[0]["reference_lla"]["latitude"] += 1e-6  # 0.11 m north
+    path.write_text(json.dumps(doc))
+    notes = " ".join(import_odm(odm_copy).notes)
+    assert "Warning: reference_lla projects to" in notes and "not to whole metres" in notes

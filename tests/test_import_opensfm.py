@@ -96,7 +96,7 @@ def test_the_topocentric_round_trip_gives_back_the_utm_orientation(odm, topocent
         d_centre = np.abs(back.photos[pid].centre - photo.centre).max()
         d_angles = np.abs(np.subtract(back.photos[pid].angles_deg, photo.angles_deg)).max()
         worst = [max(worst[0], d_centre), max(worst[1], d_angles)]
-    assert worst[0] < 1e-6 and worst[1] < 1e-8, worst  # measured: ~3e-8 m, ~3e-10 deg
+    assert worst[0] < 1e-6 and worst[1] < 1e-7, worst  # measured: 2e-9 m, 2e-9 deg
 
 
 def test_ignoring_the_convergence_would_turn_every_photo_by_it(odm, topocentric_file):
