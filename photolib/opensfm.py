@@ -533,8 +533,10 @@ def import_odm(
     rec = read_reconstruction(folder / "opensfm" / "reconstruction.json")
     folders = _image_folders(images, folder / "images")
     cameras = _cameras(rec, pixel_size, folders)
+    if rec.reference is None:
+        raise InputError(f"{rec.path}: no reference_lla, so not a georeferenced OpenDroneMap reconstruction")
     label, where = odm_crs(folder, rec.reference)
-    lat, lon, alt = rec.reference if rec.reference is not None else (0.0, 0.0, 0.0)
+    lat, lon, alt = rec.reference
     E, N, _ = geographic_to_crs(crs_object(label))(np.array([[lon, lat, alt]]))[0]
     whole = _whole_metres(geographic_to_crs(crs_object(label)), lon, lat, alt)
     offset = np.array([*(whole or (E, N)), alt])

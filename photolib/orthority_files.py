@@ -154,9 +154,9 @@ def read_interior_yaml(path: str | Path, *, pixel_size: float | None = None) -> 
     }
 
 
-def _pair(value: object, where: str) -> tuple[float, float]:
+def _pair(value: object, where: str, expected: str = "[width, height]") -> tuple[float, float]:
     if not (isinstance(value, (list, tuple)) and len(value) == 2):
-        raise InputError(f"{where}: expected [width, height], got {json_text(value)}")
+        raise InputError(f"{where}: expected {expected}, got {json_text(value)}")
     return json_number(value[0], where), json_number(value[1], where)
 
 
@@ -178,7 +178,7 @@ def _interior(entry: dict, cid: str, pixel_size: float | None, where: str) -> Im
         raise InputError(f"{where}.im_size: expected whole numbers of pixels, got {json_text(entry['im_size'])}")
     focal = entry["focal_len"]
     fx, fy = (
-        _pair(focal, f"{where}.focal_len")
+        _pair(focal, f"{where}.focal_len", "a number or [fx, fy]")
         if isinstance(focal, list)
         else (json_number(focal, f"{where}.focal_len"),) * 2
     )
