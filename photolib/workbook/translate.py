@@ -60,6 +60,9 @@ TRANSLATED = (
     "index",
     "conventions",
     "lessons/00_guide",
+    "lessons/04_multiphoto_precision",
+    "lessons/05_monoplotting_dem",
+    "lessons/06_analytical_rectification",
 )
 
 #: The first cell of every Persian notebook.
