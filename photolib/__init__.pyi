@@ -100,6 +100,15 @@ from .visibility import hidden_from_camera
 from .ortho import orthophoto
 from .mosaic import mosaic, ortho_difference
 
+# importing other tools' projects (OpenDroneMap, OpenSfM, COLMAP, orthority, EXIF)
+from .importing import detect_source, import_source
+from .opensfm import import_odm, import_opensfm
+from .colmap import import_colmap
+from .orthority_files import import_orthority
+from .exif import gimbal_matrix, import_exif, read_photo_tags
+from .imported import ImportedProject, write_project_document
+from .geodesy import LocalFrame, reproject_orientation
+
 # automatic tie points between real photos
 from .tiepoints import find_tie_points, intersect_tracks, write_tie_points
 
@@ -217,6 +226,20 @@ __all__ = [
     "orthophoto",
     "mosaic",
     "ortho_difference",
+    # importing other tools' projects
+    "detect_source",
+    "import_source",
+    "import_odm",
+    "import_opensfm",
+    "import_colmap",
+    "import_orthority",
+    "import_exif",
+    "read_photo_tags",
+    "gimbal_matrix",
+    "ImportedProject",
+    "write_project_document",
+    "LocalFrame",
+    "reproject_orientation",
     # tie points
     "find_tie_points",
     "intersect_tracks",

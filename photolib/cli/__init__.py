@@ -15,6 +15,8 @@ rectify, ortho
     fitted to the photo's GCPs), orthophoto on a DEM; a GeoTIFF and its world file.
 match, mosaic
     Automatic tie points as a project file for intersect; the orthophoto mosaic of the photos.
+import
+    Another tool's project (OpenDroneMap, OpenSfM, COLMAP, orthority, photos' EXIF) as a project file.
 
 Each command is one entry of :data:`COMMANDS` (a :class:`~photolib.cli.common.Command`: name,
 help texts, arguments, run), in its own module; what they share is in :mod:`photolib.cli.common`
