@@ -73,6 +73,7 @@ EXAMPLES = {
         + ["--out", "{d}/m.tif", "--source", "{d}/ms.tif"],
         IMAGES,
     ),
+    "import": (["import", "{d}/reconstruction.json", "--out", "{d}/p.json"], {}),
 }
 
 #: More runs of a command, for inputs the first does not have.
@@ -104,6 +105,7 @@ def inputs(tmp_path_factory):
     for name in ("scene.json", "lecture5.json"):
         (d / name).write_text(data_path(name).read_text())
     (d / "dem.tif").write_bytes(data_path("terrain_dem.tif").read_bytes())
+    (d / "reconstruction.json").write_bytes(data_path("odm/opensfm/reconstruction.json").read_bytes())
     photo = load_project(data_path("scene.json")).photo("1")
     rng = np.random.default_rng(5)
     ground = np.column_stack([rng.uniform(700, 1500, 8), rng.uniform(500, 1200, 8), rng.uniform(100, 300, 8)])
@@ -158,7 +160,7 @@ def writers():
 
 def test_every_command_has_an_example_run():
     assert set(EXAMPLES) == set(COMMANDS), "add an example run of the new command to EXAMPLES"
-    assert set(writers()) == {"rectify", "ortho", "match", "mosaic"}
+    assert set(writers()) == {"rectify", "ortho", "match", "mosaic", "import"}
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))

@@ -19,9 +19,9 @@ from photolib.imported import DEFAULT_PIXEL_SIZE, write_project_document
 from photolib.importing import detect_source, import_source
 from photolib.outputs import AtomicOutputs, check_distinct, check_inputs, check_writable
 
-from .common import EXIT_OK, Command, positive_float, reading
+from .common import EXIT_OK, Command, Files, positive_float, reading
 
-__all__ = ["COMMAND", "add_arguments", "run", "source_files"]
+__all__ = ["COMMAND", "add_arguments", "files", "run", "source_files"]
 
 _HELP = f"""\
 Import another tool's project (cameras, oriented photos, tie observations) into a photolib project file.
@@ -100,6 +100,13 @@ def source_files(paths: list[Path]) -> dict[str, Path]:
     return out
 
 
+def files(args: argparse.Namespace) -> Files:
+    """The files of an ``import`` run known before the source is read (:attr:`photolib.cli.common.Command.files`):
+    the SOURCE files given (a folder's files are checked in :func:`run`, once its kind is known), and --out."""
+    files = [p for p in args.source if not Path(p).is_dir()]
+    return {("SOURCE" if len(files) == 1 else f"SOURCE {k + 1}"): p for k, p in enumerate(files)}, {"--out": args.out}
+
+
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``import``; returns the exit status (unusable input is raised as PhotolibError)."""
     given = [Path(p) for p in args.source]
@@ -134,4 +141,5 @@ COMMAND = Command(
     _HELP,
     add_arguments,
     run,
+    files,
 )
