@@ -60,9 +60,13 @@ TRANSLATED = (
     "index",
     "conventions",
     "lessons/00_guide",
+    "lessons/01_rotation_and_collinearity",
+    "lessons/02_intersection_dlt",
+    "lessons/03_intersection_collinearity",
     "lessons/04_multiphoto_precision",
     "lessons/05_monoplotting_dem",
     "lessons/06_analytical_rectification",
+    "lessons/A1_code_generation",
 )
 
 #: The first cell of every Persian notebook.
