@@ -495,8 +495,9 @@ def test_an_interrupted_match_keeps_the_earlier_ties_file(tmp_path):
 @pytest.mark.parametrize(
     "model, height, message",
     [
-        ("collinearity", "-1e7", "the plane Z = -1e+07 m is 1e+07 m below the camera; give the height of the ground"),
-        ("collinearity", "-1e308", "cell size would be 3.29e+305 m"),
+        # the library's plausibility layer refuses such a plane height first (|Z| <= 1e6 m)
+        ("collinearity", "-1e7", "-1e+07 m is not a terrain height (|Z| <= 1e+06 m expected)"),
+        ("collinearity", "-1e308", "-1e+308 m is not a terrain height"),
         (
             "dlt",
             "-1e12",
