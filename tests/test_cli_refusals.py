@@ -495,14 +495,10 @@ def test_an_interrupted_match_keeps_the_earlier_ties_file(tmp_path):
 @pytest.mark.parametrize(
     "model, height, message",
     [
-        # the library's plausibility layer refuses such a plane height first (|Z| <= 1e6 m)
-        ("collinearity", "-1e7", "-1e+07 m is not a terrain height (|Z| <= 1e+06 m expected)"),
-        ("collinearity", "-1e308", "-1e+308 m is not a terrain height"),
-        (
-            "dlt",
-            "-1e12",
-            "the photo's footprint on the ground is 1.46e+12 x 1.45e+12 m; the plane is far from the camera",
-        ),
+        # the plausibility layer refuses such a plane height first (|Z| <= 1e6 m), for every --model
+        ("collinearity", "-1e7", "--height: -1e+07 m is not a terrain height (|Z| <= 1e+06 m expected)"),
+        ("collinearity", "-1e308", "--height: -1e+308 m is not a terrain height"),
+        ("dlt", "-1e12", "--height: -1e+12 m is not a terrain height"),
     ],
 )
 def test_a_plane_so_far_below_the_camera_that_the_default_cell_is_huge_is_refused(d, tmp_path, model, height, message):
@@ -518,4 +514,4 @@ def test_a_plane_so_far_below_the_camera_that_the_default_cell_is_huge_is_refuse
     argv = ["rectify", d / "scene.json", "--photo", "1", "--image", d / "photo_1.tif", *gcps, "--height", height]
     code, _, err = run([*argv, "--out", d / "r.tif"])
     plain_error(code, err, message)
-    assert "more than 10000 m" in err and not (d / "r.tif").exists()
+    assert not (d / "r.tif").exists()

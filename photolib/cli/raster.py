@@ -48,6 +48,7 @@ from photolib import (
 from photolib.dlt_resection import MIRRORED_AXES
 from photolib.gcp import MIN_POINTS
 from photolib.outputs import AtomicOutputs
+from photolib.plausibility import check_heights
 from photolib.rectify_control import dlt_footprint
 
 from .common import (
@@ -503,6 +504,8 @@ def _rectify_fitted(args: argparse.Namespace, i: _Inputs, out: TextIO, err: Text
 def run_rectify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """Run ``rectify``; returns the exit status (unusable input is raised as PhotolibError)."""
     _check_model_options(args)
+    if args.height is not None:  # the library's plausibility rule, before anything is read, for every --model
+        check_heights(args.height, "--height", hint="give the plane's height in metres")
     i = _inputs(args)
     if args.model == "homography":
         return _rectify_fitted(args, i, out, err, None)
