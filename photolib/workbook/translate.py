@@ -66,6 +66,9 @@ TRANSLATED = (
     "lessons/04_multiphoto_precision",
     "lessons/05_monoplotting_dem",
     "lessons/06_analytical_rectification",
+    "lessons/07_orthophoto",
+    "lessons/08_rectification_from_gcps",
+    "lessons/09_real_photos",
     "lessons/A1_code_generation",
 )
 
@@ -143,8 +146,10 @@ def placeholders(text: str) -> dict[str, Counter]:
 
 
 def _normal(text: str) -> str:
-    """Persian text for comparing terms: Arabic letter forms made Persian, no spaces or zero-width joiners."""
+    """Persian text for comparing terms: Arabic letter forms made Persian, no ezafe mark, no spaces or zero-width
+    joiners."""
     text = unicodedata.normalize("NFC", text).replace("ي", "ی").replace("ك", "ک").replace("ة", "ه")
+    text = text.replace("\u06c0", "\u0647").replace("\u0654", "")  # ۀ / هٔ (the ezafe): the term's own letters
     return re.sub(r"[\s\u200c\u200f\u200e-]+", "", text)
 
 
@@ -172,6 +177,7 @@ def glossary_terms(guide: str | Path = NOTEBOOK_DIR / "00_guide.ipynb") -> list[
 def _terms_missing(msgid: str, msgstr: str, terms: list[tuple[str, str]]) -> list[str]:
     """The glossary terms of the English message that its translation does not render the glossary's way."""
     english = _ENGLISH_SPAN.sub(" ", _MATH.sub(" ", _CODE.sub(" ", _ROLE.sub(" ", msgid))))
+    english = re.sub(r"\\text\{[^{}]*\}", " ", english)  # a label inside display math stays as it is
     taken: list[tuple[int, int]] = []
     persian = _normal(msgstr)
     missing = []
