@@ -67,16 +67,13 @@ def test_a_signal_during_start_up_is_quiet(sig, status, name, delay):
     # Before the lazy package import this window (the ~1 s of SciPy and scikit-image) gave a traceback on
     # SIGINT and a silent kill on SIGTERM. The first ~30 ms are Python's own start-up (site), before any code
     # of the project runs.
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "photolib", "intersect", str(data_path("lecture5.json"))],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    argv = [sys.executable, "-m", "photolib", "intersect", str(data_path("lecture5.json"))]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(delay)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=30)
-    if proc.returncode == 0:  # finished before the signal: nothing to check
+    out, err = proc.communicate(timeout=30)
+    if proc.returncode in (0, -sig):  # finished before the signal, or it came while Python was exiting
+        assert out == subprocess.run(argv, capture_output=True, text=True, check=True).stdout, err
         return
     assert proc.returncode == status, err
     assert "Traceback" not in err
