@@ -12,7 +12,12 @@ ground coordinates in m; several cameras allowed)::
      "crs": "EPSG:32639"}
 
 ``points`` maps a point id to its image coordinates per photo id; ``control`` (optional)
-maps point ids to known ground coordinates. Unknown keys are ignored so that later
+maps point ids to known ground coordinates. A camera may have a ``"sensor"`` (its pixel grid) and,
+beside it, a ``"lens"`` (its distortion, read by :func:`photolib.lenses.lens_model_from_dict`);
+:meth:`Project.sensor` then gives the lens model, so that every method maps pixels through it.
+With ``"units": {"image": "px"}`` each observation is a pixel position ``[col, row]`` (x-like first,
+as OpenSfM, orthority and COLMAP write them; (0, 0) the centre of the top-left pixel) that the
+reader converts into ideal photo mm through the camera's lens model or sensor. Unknown keys are ignored so that later
 tools can add their own; a missing required key, a non-numeric or non-finite value,
 an unknown camera or photo id is a :class:`~photolib.errors.ProjectFileError` that
 names the offending entry.
@@ -47,13 +52,17 @@ import json
 import os
 import stat
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from . import plausibility
 from ._checks import json_number, json_text, shorten
+from .distortion import LensModel, PixelGeometry
 from .errors import InputError, PlausibilityWarning, ProjectFileError
+from .lenses import lens_model_from_dict
 from .orientation import Camera, Photo
 from .sensor import Sensor, sensor_from_dict
 
@@ -64,6 +73,7 @@ __all__ = [
     "EO_KEYS",
     "MAX_PROJECT_BYTES",
     "read_project_bytes",
+    "pixels_to_photo",
     "RAD_ANGLE_LIMIT",
     "RAD_TILT_LIMIT",
 ]
@@ -112,6 +122,17 @@ class Project:
     sensor_errors : dict of str -> ProjectFileError
         Why a camera's ``"sensor"`` entry could not be used. Such an entry does not
         stop the tools that need no sensor (intersection); :meth:`sensor` raises it.
+    lenses : dict of str -> LensModel
+        The cameras' optional ``"lens"`` entries (distortion; they need a ``"sensor"``), parsed by
+        :func:`photolib.lenses.lens_model_from_dict`; only valid ones.  :meth:`sensor` gives the
+        lens model of such a camera, so that every method maps its pixels through the distortion.
+    lens_errors : dict of str -> ProjectFileError
+        Why a camera's ``"lens"`` entry could not be used (raised by :meth:`sensor`, or by the
+        reader when the file's image coordinates are pixels of that camera).
+    image_unit : {"mm", "px"}
+        The unit of the file's image coordinates (``units.image``).  ``"px"`` observations are
+        [col, row] in :mod:`photolib.sensor`'s array positions; :attr:`points` holds them converted
+        to ideal (distortion-free) photo mm through the camera's lens model, or its sensor.
     raw : dict
         The whole parsed JSON document.
     """
@@ -127,6 +148,9 @@ class Project:
     raw: dict = field(default_factory=dict, repr=False)
     sensor_errors: dict[str, ProjectFileError] = field(default_factory=dict, repr=False)
     unoriented: dict[str, Camera] = field(default_factory=dict)
+    lenses: dict[str, LensModel] = field(default_factory=dict)
+    lens_errors: dict[str, ProjectFileError] = field(default_factory=dict, repr=False)
+    image_unit: str = "mm"
 
     def camera(self, photo_id: str) -> Camera:
         """The :class:`~photolib.orientation.Camera` of a photo, oriented or not."""
@@ -155,15 +179,24 @@ class Project:
             f"first, e.g. by space resection: python -m photolib resect FILE --photo {photo_id}"
         )
 
-    def sensor(self, photo_id: str) -> Sensor:
-        """The :class:`~photolib.sensor.Sensor` of the camera that took a photo.
+    def sensor(self, photo_id: str) -> PixelGeometry:
+        """The pixel geometry of the camera that took a photo: its lens model, else its sensor.
+
+        A camera with a ``"lens"`` entry gives its :class:`~photolib.distortion.LensModel` (pixels
+        to ideal photo mm through the distortion, and back); one without gives its
+        :class:`~photolib.sensor.Sensor`.  Both are a :class:`~photolib.distortion.PixelGeometry`.
 
         Raises
         ------
         ProjectFileError
-            If the photo is unknown, or its camera has no (valid) ``"sensor"`` entry.
+            If the photo is unknown, or its camera has no (valid) ``"sensor"`` entry, or an
+            invalid ``"lens"`` entry.
         """
         cid = self.camera(photo_id).name
+        if cid in self.lens_errors:
+            raise self.lens_errors[cid]
+        if cid in self.lenses:
+            return self.lenses[cid]
         if cid in self.sensor_errors:
             raise self.sensor_errors[cid]
         if cid not in self.sensors:
@@ -223,24 +256,38 @@ def _vector(value: object, n: int, where: str, expected: str) -> tuple[float, ..
     return tuple(json_number(v, f"{where}[{i}]", error=ProjectFileError) for i, v in enumerate(value))
 
 
-def _angle_unit(doc: dict) -> str:
-    """Stage 1: the ``units`` entry; returns the unit of the angles."""
+def _units(doc: dict) -> tuple[str, str]:
+    """Stage 1: the ``units`` entry; returns the unit of the angles and that of the image coordinates."""
     units = _obj(doc, "units", "project")
     angle_unit = units.get("angles")
     if angle_unit not in ("deg", "rad"):
         raise ProjectFileError(f'units.angles must be "deg" or "rad", got {json_text(angle_unit)}')
-    if units.get("image", "mm") != "mm":
+    image_unit = units.get("image", "mm")
+    if image_unit not in ("mm", "px"):
         raise ProjectFileError(
-            f'units.image must be "mm" (got {json_text(units.get("image"))}); convert image coordinates to millimetres'
+            f'units.image must be "mm" or "px" (got {json_text(image_unit)}); give image coordinates in '
+            "millimetres, or as pixel positions [col, row]"
         )
     if units.get("ground", "m") != "m":
         raise ProjectFileError(f'units.ground must be "m" (got {json_text(units.get("ground"))})')
-    return angle_unit
+    return angle_unit, image_unit
 
 
-def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str, ProjectFileError]]:
-    """Stage 2: the cameras, with their sensors and the sensor entries that cannot be used."""
-    cameras, sensors, sensor_errors = {}, {}, {}
+def _lens(c: dict, camera: Camera, sensor: Sensor | ProjectFileError | None, where: str) -> LensModel:
+    """A camera's ``"lens"`` entry as a lens model (``sensor``: its sensor, the sensor's error, or None)."""
+    if sensor is None:
+        raise ProjectFileError(
+            f'{where}.lens: a lens needs the camera\'s pixel grid; add "sensor": '
+            '{"width_px": W, "height_px": H, "pixel_size": mm} beside it'
+        )
+    if isinstance(sensor, ProjectFileError):
+        raise ProjectFileError(f"{where}.lens: cannot be used without a valid sensor ({sensor})")
+    return lens_model_from_dict(c["lens"], camera, sensor, where=f"{where}.lens")
+
+
+def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str, ProjectFileError], dict, dict]:
+    """Stage 2: the cameras, with their sensors and lenses, and the entries of those that cannot be used."""
+    cameras, sensors, sensor_errors, lenses, lens_errors = {}, {}, {}, {}, {}
     for cid, c in _obj(doc, "cameras", "project").items():
         where = f"cameras[{_key(cid)}]"
         if not isinstance(c, dict):
@@ -256,9 +303,14 @@ def _cameras(doc: dict) -> tuple[dict[str, Camera], dict[str, Sensor], dict[str,
                 sensors[cid] = sensor_from_dict(c["sensor"], name=cid, where=f"{where}.sensor")
             except ProjectFileError as e:
                 sensor_errors[cid] = e
+        if "lens" in c:
+            try:
+                lenses[cid] = _lens(c, cameras[cid], sensors.get(cid, sensor_errors.get(cid)), where)
+            except ProjectFileError as e:
+                lens_errors[cid] = e
     if not cameras:
         raise ProjectFileError("project: 'cameras' is empty; give at least one camera")
-    return cameras, sensors, sensor_errors
+    return cameras, sensors, sensor_errors, lenses, lens_errors
 
 
 def _plausible_angles(vals: dict[str, float], where: str, angle_unit: str) -> None:
@@ -307,9 +359,10 @@ def _photos(doc: dict, cameras: dict[str, Camera], angle_unit: str) -> tuple[dic
     return photos, unoriented
 
 
-def _points(doc: dict, photo_ids: list[str]) -> dict[str, dict[str, tuple[float, float]]]:
-    """Stage 4: the image coordinates of each point per photo id (optional entry)."""
+def _points(doc: dict, photo_ids: list[str], image_unit: str = "mm") -> dict[str, dict[str, tuple[float, float]]]:
+    """Stage 4: the image coordinates of each point per photo id (optional entry), as written in the file."""
     points, known = {}, set(photo_ids)
+    expected = "image coordinates [x, y] in mm" if image_unit == "mm" else "a pixel position [col, row]"
     for qid, obs in (_obj(doc, "points", "project", required=False) or {}).items():
         where = f"points[{_key(qid)}]"
         if not isinstance(obs, dict):
@@ -319,9 +372,81 @@ def _points(doc: dict, photo_ids: list[str]) -> dict[str, dict[str, tuple[float,
             w = f"{where}[{_key(pid)}]"
             if pid not in known:
                 raise ProjectFileError(f"{w}: unknown photo id {_key(pid)} (photos: {_listing(photo_ids) or 'none'})")
-            pts[pid] = _vector(xy, 2, w, "image coordinates [x, y] in mm")
+            pts[pid] = _vector(xy, 2, w, expected)
         points[qid] = pts
     return points
+
+
+def pixels_to_photo(
+    project: Project, photo_id: str, col: np.ndarray, row: np.ndarray, point_ids: Sequence[str] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ideal photo coordinates (mm) of pixel observations [col, row] in a photo of a project.
+
+    Through the photo's camera's lens model when it has one, else its sensor (:meth:`Project.sensor`):
+    how a file with ``"units": {"image": "px"}`` is read.
+
+    Parameters
+    ----------
+    project : Project
+    photo_id : str
+    col, row : ndarray, shape (M,)
+        Array positions, px ((0, 0) the centre of the top-left pixel).
+    point_ids : sequence of str, optional
+        The points' ids, for the message of one that cannot be undistorted.
+
+    Returns
+    -------
+    x, y : ndarray, shape (M,)
+        Photo coordinates, mm, distortion-free.
+
+    Raises
+    ------
+    ProjectFileError
+        The camera has no (valid) sensor or lens; a position lies beyond the fold of the lens model.
+
+    Examples
+    --------
+    >>> doc = {"units": {"angles": "deg"}, "cameras": {"c": {"x0": 0, "y0": 0, "f": 10,
+    ...        "sensor": {"width_px": 1000, "height_px": 800, "pixel_size": 0.01}, "lens": {"model": "brown", "k1": -0.2}}},
+    ...        "photos": {"1": {"camera": "c", "omega": 0, "phi": 0, "kappa": 0, "X0": 0, "Y0": 0, "Z0": 100}}}
+    >>> x, y = pixels_to_photo(parse_project(doc), "1", np.array([784.5]), np.array([779.5]))
+    >>> [round(float(x[0]), 9), round(float(y[0]), 9)]
+    [3.0, -4.0]
+    """
+    try:
+        geometry = project.sensor(photo_id)
+    except ProjectFileError as e:
+        raise ProjectFileError(f'points: image coordinates in px ("units": {{"image": "px"}}): {e}') from None
+    col, row = np.asarray(col, dtype=float), np.asarray(row, dtype=float)
+    if isinstance(geometry, LensModel):
+        x, y = geometry.pixel_to_photo(row, col, errors="flag")
+    else:
+        x, y = geometry.pixel_to_photo(row, col)
+    x, y = np.atleast_1d(x), np.atleast_1d(y)
+    bad = ~(np.isfinite(x) & np.isfinite(y))
+    if bad.any():
+        i = int(np.argmax(bad))
+        qid = f"points[{_key(point_ids[i])}]" if point_ids is not None else "points"
+        raise ProjectFileError(
+            f"{qid}[{_key(photo_id)}]: pixel position [{shorten(col[i])}, {shorten(row[i])}] "
+            f"lies beyond the fold of camera {project.camera(photo_id).name!r}'s lens model, where it cannot be "
+            f"undistorted ({int(bad.sum())} such observation(s) in photo {_key(photo_id)})"
+        )
+    return x, y
+
+
+def _pixels_to_photo(project: Project) -> None:
+    """Stage 4b (``"units": {"image": "px"}``): every observation [col, row] to ideal photo mm, in place,
+    each photo's observations at once (:func:`pixels_to_photo`)."""
+    by_photo: dict[str, list[str]] = {}
+    for qid, obs in project.points.items():
+        for pid in obs:
+            by_photo.setdefault(pid, []).append(qid)
+    for pid, qids in by_photo.items():
+        col, row = np.array([project.points[q][pid] for q in qids], dtype=float).T
+        x, y = pixels_to_photo(project, pid, col, row, qids)
+        for q, xi, yi in zip(qids, x.tolist(), y.tolist()):
+            project.points[q][pid] = (xi, yi)
 
 
 def _control(doc: dict) -> dict[str, tuple[float, float, float]]:
@@ -344,23 +469,28 @@ def _parse(doc: object) -> tuple[Project, list[str]]:
     """The project, and the plausibility notes to warn about (:func:`parse_project` does the warning)."""
     if not isinstance(doc, dict):
         raise ProjectFileError("the project file must hold a JSON object {...} at the top level")
-    angle_unit = _angle_unit(doc)
+    angle_unit, image_unit = _units(doc)
     with plausibility.collect_notes() as notes:  # the cameras' focal lengths and the angles
-        cameras, sensors, sensor_errors = _cameras(doc)
+        cameras, sensors, sensor_errors, lenses, lens_errors = _cameras(doc)
         photos, unoriented = _photos(doc, cameras, angle_unit)
     project = Project(
         title=str(doc.get("title", "")),
         angle_unit=angle_unit,
         cameras=cameras,
         photos=photos,
-        points=_points(doc, [*photos, *unoriented]),
+        points=_points(doc, [*photos, *unoriented], image_unit),
         control=_control(doc),
         crs=_crs(doc),
         sensors=sensors,
         raw=doc,
         sensor_errors=sensor_errors,
         unoriented=unoriented,
+        lenses=lenses,
+        lens_errors=lens_errors,
+        image_unit=image_unit,
     )
+    if image_unit == "px":
+        _pixels_to_photo(project)
     return project, notes
 
 

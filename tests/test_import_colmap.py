@@ -147,12 +147,6 @@ def test_untriangulated_observations_are_left_out(imported):
     assert all(len(obs) >= 2 for obs in imported.points.values())
 
 
-@pytest.mark.xfail(
-    strict=False,
-    # The only reason it fails today: photolib.io refuses "units": {"image": "px"} ('units.image must be "mm"');
-    # the reader of "px" observations and cameras' "lens" is being added on another branch.
-    reason='photolib.io does not read "units": {"image": "px"} yet (another branch adds px and "lens")',
-)
 def test_the_written_project_loads(imported, tmp_path):
     path = tmp_path / "colmap.json"
     write_project_document(imported.document(tmp_path), path)

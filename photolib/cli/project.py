@@ -33,7 +33,7 @@ import numpy as np
 
 from photolib import Project, ProjectFileError, load_project
 from photolib._checks import shorten
-from photolib.io import parse_project, read_project_bytes
+from photolib.io import parse_project, pixels_to_photo, read_project_bytes
 
 __all__ = ["Observations", "read_project"]
 
@@ -251,9 +251,29 @@ def _fast(path: Path) -> tuple[Project, Observations] | None:
     used = [observations.groups[g] for g in np.unique(observations.group)]
     if not all(set(g) <= known for g in used) or not np.isfinite(observations.coords).all():
         return None
+    if project.image_unit == "px" and not _to_photo_mm(project, observations):
+        return None  # load_project says which observation cannot be used
     for note in notes:  # as load_project words them
         warnings.warn(f"{path}: {note.message}", note.category, stacklevel=3)
     return project, observations
+
+
+def _to_photo_mm(project: Project, observations: Observations) -> bool:
+    """Pixel observations [col, row] to ideal photo mm in place, photo by photo (False: one cannot be)."""
+    coords = observations.coords.copy()
+    for photo in {p for g in observations.groups for p in g}:
+        points, cr = observations.on_photo(photo)
+        if not points.size:
+            continue
+        try:
+            x, y = pixels_to_photo(project, photo, cr[:, 0], cr[:, 1])
+        except ProjectFileError:
+            return False
+        column = np.array([g.index(photo) if photo in g else -1 for g in observations.groups], dtype=np.int64)
+        first = observations.start[points] + 2 * column[observations.group[points]]
+        coords[first], coords[first + 1] = x, y
+    observations.coords = coords
+    return True
 
 
 def read_project(path: str | os.PathLike) -> tuple[Project, Observations]:
