@@ -45,6 +45,7 @@ from ._checks import instance_of, number, shorten
 from .atomic import transaction
 from .collinearity import collinearity, collinearity_offsets, depth
 from .dem import DEM
+from .distortion import PixelGeometry
 from .errors import InputError
 from .grid import Georeference
 from .kernels import as_bands, resample
@@ -141,7 +142,7 @@ def collinearity_grid(photo: Photo, X: npt.ArrayLike, Y: npt.ArrayLike, Z: float
 def check_inputs(photo: Photo, sensor: Sensor, image: npt.ArrayLike) -> None:
     """A photolib Photo and Sensor, and an image of a numeric sample type that matches the sensor."""
     instance_of(photo, Photo)
-    instance_of(sensor, Sensor)
+    instance_of(sensor, PixelGeometry)
     sensor.check_image(image)
     if np.asarray(image).dtype.kind not in "uif":
         raise InputError(f"unsupported image sample type {np.asarray(image).dtype}")

@@ -44,6 +44,7 @@ import numpy.typing as npt
 
 from ._checks import choice, file_path, instance_of, number, positive_int, shorten
 from .atomic import atomic_outputs
+from .distortion import PixelGeometry
 from .errors import ImageFileError, InputError, MemoryBudgetError, PhotolibError, RasterFormatError
 from .geotiff import georeference_from_tags, geotiff_tags
 from .grid import Georeference
@@ -374,7 +375,7 @@ def read_image(path: PathLike, *, max_bytes: int | None = None, sensor: Sensor |
     path = _existing_image(path)
     what = f"image '{path}'"
     if sensor is not None:
-        instance_of(sensor, Sensor, "sensor").check_image(image_header(path), what=what)
+        instance_of(sensor, PixelGeometry, "sensor").check_image(image_header(path), what=what)
     hint = "use a smaller image or more memory"
     if path.suffix.lower() in (".tif", ".tiff"):
         tags, a = read_tiff(path, what, max_bytes=max_bytes, hint=hint)

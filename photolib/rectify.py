@@ -48,12 +48,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from ._blocks import block_starts
 from ._checks import finite_number, instance_of, number
 from .collinearity import inverse_collinearity
 from .crs import CRS
+from .distortion import PixelGeometry
 from .errors import BehindCameraError, InputError
 from .grid import Bounds, Georeference, check_bounds
 from .gridmap import (
@@ -75,6 +75,7 @@ from .orientation import Photo
 from .plausibility import check_heights
 from .raster import check_memory
 from .sensor import Sensor
+from .warp import valid_output, warp_bands
 
 if TYPE_CHECKING:
     from .dem import DEM
@@ -164,7 +165,7 @@ def nominal_gsd(photo: Photo, sensor: Sensor, height: float) -> float:
     0.5441
     """
     instance_of(photo, Photo, "photo")
-    instance_of(sensor, Sensor, "sensor")
+    instance_of(sensor, PixelGeometry, "sensor")
     Z = _below_camera(photo, height, "the height")
     return sensor.pixel_size * (photo.Z0 - Z) / photo.camera.f
 
@@ -254,7 +255,7 @@ def image_footprint(photo: Photo, sensor: Sensor, height: float) -> np.ndarray:
      [   0.  250.  100.]]
     """
     instance_of(photo, Photo, "photo")
-    corners = instance_of(sensor, Sensor, "sensor").corners
+    corners = instance_of(sensor, PixelGeometry, "sensor").corners
     Z = finite_number(height, "height", unit="m")
     check_heights(Z, "height", hint="give the plane's height in metres")
     try:
@@ -399,11 +400,13 @@ def rectify_image_space(
         rows * cols * (src.dtype.itemsize * nbands + 1) + src.shape[0] * src.shape[1] * 8,
         f"the {cols} x {rows} px vertical photo",
     )
-    T = sensor.pixel_from_photo @ np.linalg.inv(H) @ A_out  # out (col, row, 1) -> in (col, row, 1)
+    lens = None if isinstance(sensor, Sensor) else sensor  # a lens model: no matrix from photo mm to pixels
+    # out (col, row, 1) -> in (col, row, 1); through a lens: -> ideal photo (x, y, 1), then the lens's map
+    T = (np.eye(3) if lens else sensor.pixel_from_photo) @ np.linalg.inv(H) @ A_out
     block_rows = max(1, BLOCK_CELLS // cols) if block_rows is None else int(block_rows)
     blocks = [(r0, min(block_rows, rows - r0)) for r0 in block_starts(rows, block_rows)]
-    valid = _valid_output(T, blocks, cols, sensor, invalid, method)
-    out = _warp_bands(src, T, blocks, cols, WARP_ORDER[method])
+    valid = valid_output(T, blocks, cols, sensor, invalid, method, lens)
+    out = warp_bands(src, T, blocks, cols, WARP_ORDER[method], lens)
     out3 = out if out.ndim == 3 else out[..., None]
     for r0, nb in blocks:
         fill_nodata(out3[r0 : r0 + nb], valid[r0 : r0 + nb], nodata)
@@ -425,85 +428,23 @@ def _vertical_frame(photo: Photo, sensor: Sensor, p_out: float) -> tuple:
     """H, the photo's corners in the vertical photo (mm), the output's pixel-to-photo matrix and its shape."""
     H = rectification_homography(photo)
     w = np.column_stack([sensor.corners, np.ones(4)]) @ H.T
+    if not isinstance(sensor, Sensor):  # a lens model: its ideal edges are curves, the frame must hold all of them
+        rc = sensor.edge_pixels(max(4.0, sensor.width_px / 64))
+        edge = np.column_stack([*sensor.pixel_to_photo(rc[:, 0], rc[:, 1]), np.ones(len(rc))]) @ H.T
+        w = np.vstack([w, edge])
     if np.any(w[:, 2] <= 1e-9 * np.abs(w[:, :2]).max()):
         raise BehindCameraError(
             f"photo {photo.name!r} sees the horizon: a corner ray points at or above it, "
             f"so the equivalent vertical photo would be infinite; rectify in object space "
             f"with explicit bounds instead"
         )
-    corners = w[:, :2] / w[:, 2:]
-    xmin, ymax = np.floor(corners[:, 0].min() / p_out) * p_out, np.ceil(corners[:, 1].max() / p_out) * p_out
-    cols = int(np.ceil((corners[:, 0].max() - xmin) / p_out - 1e-9))
-    rows = int(np.ceil((ymax - corners[:, 1].min()) / p_out - 1e-9))
+    frame = w[:, :2] / w[:, 2:]
+    corners = frame[:4]
+    xmin, ymax = np.floor(frame[:, 0].min() / p_out) * p_out, np.ceil(frame[:, 1].max() / p_out) * p_out
+    cols = int(np.ceil((frame[:, 0].max() - xmin) / p_out - 1e-9))
+    rows = int(np.ceil((ymax - frame[:, 1].min()) / p_out - 1e-9))
     A_out = np.array([[p_out, 0.0, xmin + 0.5 * p_out], [0.0, -p_out, ymax - 0.5 * p_out], [0.0, 0.0, 1.0]])
     return H, corners, A_out, (rows, cols)
-
-
-def _block_transform(T: np.ndarray, r0: int) -> np.ndarray:
-    """The output-to-input pixel map of the output block that starts at row r0."""
-    return T @ np.array([[1.0, 0.0, 0.0], [0.0, 1.0, r0], [0.0, 0.0, 1.0]])
-
-
-def _valid_output(
-    T: np.ndarray, blocks: list, cols: int, sensor: Sensor, invalid: npt.ArrayLike | None, method: str
-) -> np.ndarray:
-    """Where the output pixels come from: inside the photo and on valid pixels."""
-    from skimage.transform import warp
-
-    bad_src = None
-    if invalid is not None:
-        bad_src = np.asarray(invalid, dtype=bool)
-        if method == "bicubic":  # the 4 x 4 stencil reaches one pixel further than the 2 x 2 one
-            bad_src = ndimage.binary_dilation(bad_src, np.ones((3, 3), bool))
-        bad_src = bad_src.astype(np.float64)
-    valid = np.empty((blocks[-1][0] + blocks[-1][1], cols), dtype=bool)
-    for r0, nb in blocks:
-        Tb = _block_transform(T, r0)
-        cc, rr = np.meshgrid(np.arange(cols, dtype=float), np.arange(nb, dtype=float))
-        q = Tb[2, 0] * cc + Tb[2, 1] * rr + Tb[2, 2]
-        ok = sensor.inside(
-            (Tb[1, 0] * cc + Tb[1, 1] * rr + Tb[1, 2]) / q, (Tb[0, 0] * cc + Tb[0, 1] * rr + Tb[0, 2]) / q
-        )
-        if bad_src is not None:
-            order = min(WARP_ORDER[method], 1)
-            ok &= ~(warp(bad_src, Tb, output_shape=(nb, cols), order=order, mode="edge", preserve_range=True) > 0)
-        valid[r0 : r0 + nb] = ok
-    return valid
-
-
-def _warp_bands(src: np.ndarray, T: np.ndarray, blocks: list, cols: int, order: int) -> np.ndarray:
-    """Every band of ``src`` warped onto the output, block by block (integer types rounded into their range)."""
-    from skimage.transform import warp
-
-    rows = blocks[-1][0] + blocks[-1][1]
-    out = np.empty((rows, cols) + src.shape[2:], dtype=src.dtype)
-    src3 = src if src.ndim == 3 else src[..., None]
-    out3 = out if out.ndim == 3 else out[..., None]
-    for b in range(src3.shape[2]):
-        # warp casts the matrix to the image's sample type: in float64 the block offsets stay exact, so the
-        # block size does not change the result (and warp does not convert the whole image at every block)
-        work = src3[..., b].astype(np.float64)
-        lo, hi = work.min(), work.max()
-        for r0, nb in blocks:
-            vals = warp(
-                work,
-                _block_transform(T, r0),
-                output_shape=(nb, cols),
-                order=order,
-                mode="edge",
-                preserve_range=True,
-                clip=True,
-            )
-            if src.dtype.kind in "iu":
-                vals = np.clip(np.rint(vals), lo, hi)
-            out3[r0 : r0 + nb, :, b] = vals
-        del work
-    return out
-
-
-# --------------------------------------------------------------------------- #
-# Object space, on the block engine of photolib.gridmap
-# --------------------------------------------------------------------------- #
 
 
 @dataclass

@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from ._checks import finite_number, instance_of
 from .dem import DEM
+from .distortion import PixelGeometry
 from .dlt import DltParameters
 from .errors import BehindCameraError
 from .grid import Bounds, Georeference, check_bounds
@@ -187,7 +188,7 @@ def rectify_with_homography(
     (5.0, (10, 20), True)
     """
     instance_of(transform, ProjectiveTransformation, "transform")
-    instance_of(sensor, Sensor, "sensor")
+    instance_of(sensor, PixelGeometry, "sensor")
     w = np.column_stack([sensor.corners, np.ones(4)]) @ transform.matrix[2]
     if not np.all(w * transform.matrix[2, 2] > 0):
         raise BehindCameraError(
@@ -217,7 +218,7 @@ def _mapper(
     projection: HomographyProjection | DltProjection,
 ) -> GridMapper:
     """The block engine for a projection fitted to GCPs (no photo)."""
-    instance_of(sensor, Sensor, "sensor")
+    instance_of(sensor, PixelGeometry, "sensor")
     method = check_method(resampling, "resampling")
     src = np.asarray(image)
     return GridMapper(
@@ -289,7 +290,7 @@ def rectify_with_dlt(
     (5.0, (450.0, 475.0, 550.0, 525.0), True)
     """
     params = instance_of(getattr(dlt, "params", dlt), DltParameters, "dlt")
-    instance_of(sensor, Sensor, "sensor")
+    instance_of(sensor, PixelGeometry, "sensor")
     dem = terrain if isinstance(terrain, DEM) else None
     Z = dem.mean_height if dem is not None else finite_number(terrain, "terrain", unit="a plane height in m, or a DEM")
     corners = dlt_footprint(params, sensor.corners, Z)
