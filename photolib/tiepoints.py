@@ -419,7 +419,10 @@ def tie_point_project(project: Project, ties: TiePoints, *, title: str | None = 
     -------
     dict
         ``{"title", "units", "cameras", "photos", "crs"?, "points": {track id: {photo id: [x, y]}}}``,
-        image coordinates in mm; :func:`photolib.io.parse_project` reads it back.
+        image coordinates in mm; :func:`photolib.io.parse_project` reads it back.  When a camera of the
+        tie points has a ``"lens"`` the observations are the raw pixel positions ``[col, row]`` instead,
+        with ``"units": {"image": "px"}``: the reader undistorts them through the lens (what is measured
+        stays in the file, whatever lens model is used later).
     """
     raw = project.raw
     for key in ("units", "cameras", "photos"):
@@ -427,15 +430,19 @@ def tie_point_project(project: Project, ties: TiePoints, *, title: str | None = 
             raise ProjectFileError(f"the project has no {key!r} object to copy (build it with load_project)")
     photos = {pid: {k: raw["photos"][pid][k] for k in ("camera", *EO_KEYS)} for pid in ties.photo_ids}
     cams = {c["camera"]: raw["cameras"][c["camera"]] for c in photos.values()}
+    pixels = any(c["camera"] in project.lenses for c in photos.values())
     doc = {
         "title": title or f"Tie points of photos {', '.join(ties.photo_ids)} ({len(ties.tracks)} tracks)",
-        "units": raw["units"],
+        "units": {**raw["units"], "image": "px"} if pixels else raw["units"],
         "cameras": cams,
         "photos": photos,
     }
     if project.crs is not None:
         doc["crs"] = project.crs
-    doc["points"] = {t.id: {pid: [float(x), float(y)] for pid, (x, y) in t.mm.items()} for t in ties.tracks}
+    if pixels:  # raw [col, row], x-like first as in the px files photolib reads
+        doc["points"] = {t.id: {pid: [float(c), float(r)] for pid, (r, c) in t.pixel.items()} for t in ties.tracks}
+    else:
+        doc["points"] = {t.id: {pid: [float(x), float(y)] for pid, (x, y) in t.mm.items()} for t in ties.tracks}
     return doc
 
 

@@ -142,3 +142,41 @@ def test_px_beyond_the_fold_is_refused_naming_the_point():
     doc["points"]["1"]["a"] = [-20000.0, -20000.0]
     with pytest.raises(ProjectFileError, match=r'points\["1"\]\["a"\]: pixel position .*beyond the fold'):
         parse_project(doc)
+
+
+def _ties(project):
+    from photolib.tiepoints import TiePoints, Track
+
+    tracks = []
+    for qid, obs in document()["points"].items():
+        pixel = {pid: (row, col) for pid, (col, row) in obs.items()}
+        mm = {pid: project.sensor(pid).pixel_to_photo(*rc) for pid, rc in pixel.items()}
+        tracks.append(Track(id=f"t{qid}", keypoint={}, pixel=pixel, mm=mm))
+    return TiePoints(photo_ids=["a", "b"], keypoints={}, pairs={}, tracks=tracks, conflicts=[])
+
+
+def test_tie_points_of_a_camera_with_a_lens_are_written_as_raw_pixels():
+    from photolib.tiepoints import tie_point_project
+
+    project = parse_project(document(image="mm") | {"points": {}})
+    ties = _ties(project)
+    doc = tie_point_project(project, ties)
+    assert doc["units"]["image"] == "px" and doc["cameras"]["c"]["lens"] == LENS
+    t = ties.tracks[0]
+    assert doc["points"][t.id]["a"] == [t.pixel["a"][1], t.pixel["a"][0]]  # [col, row]
+    back = parse_project(doc)
+    for t in ties.tracks:
+        for pid, xy in t.mm.items():
+            np.testing.assert_allclose(back.points[t.id][pid], xy, atol=1e-9)
+        ids, xy = back.observations(t.id)
+        r = collinearity_intersection([back.photo(p) for p in ids], xy)
+        np.testing.assert_allclose(r.ground[0], GROUND[int(t.id[1:]) - 1], atol=1e-6)
+
+
+def test_tie_points_without_a_lens_stay_in_mm():
+    from photolib.tiepoints import tie_point_project
+
+    project = parse_project(document(lens=None, image="mm") | {"points": {}})
+    doc = tie_point_project(project, _ties(project))
+    assert doc["units"]["image"] == "mm"
+    assert doc["points"]["t1"]["a"] == list(_ties(project).tracks[0].mm["a"])

@@ -59,8 +59,10 @@ Find tie points between the photos of a project file and write them as a project
 Every pair of photos whose footprints overlap (at --height, m; default: every pair) is matched:
 SIFT keypoints and descriptors (scikit-image), Lowe's ratio test and a cross-check, RANSAC on
 the fundamental matrix; the matches are joined into tracks over 2..n photos and their pixels
-converted to photo coordinates (mm) with the camera's "sensor". The output (JSON) holds the
-project's cameras, photos and "crs" and the tracks as "points": give it to
+converted to photo coordinates (mm) with the camera's "sensor"; when a camera has a "lens", the
+tracks are stored as the raw pixels [col, row] ("units": {"image": "px"}), which intersect reads
+through the lens. The output (JSON) holds the project's cameras, photos and "crs" and the tracks
+as "points": give it to
   python -m photolib intersect OUT.json
 """
     + "\n"
