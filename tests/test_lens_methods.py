@@ -1,5 +1,9 @@
 """The methods on distorted photos: a lens model wherever a sensor maps pixels (orthophoto, rectification)."""
 
+import io
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy import ndimage
@@ -7,8 +11,11 @@ from skimage.registration import phase_cross_correlation
 
 from photolib.brown import BrownConrady
 from photolib.ortho import orthophoto
+from photolib.rasterfile import read_geotiff
 from photolib.rectify import rectify_image_space, rectify_object_space
 from photolib.workbook.scene import load_scene
+
+ODM = Path(__file__).resolve().parents[1] / "data" / "odm"
 
 
 @pytest.fixture(scope="module")
@@ -80,3 +87,49 @@ def test_image_space_rectification_through_the_lens(scene, distorted):
     assert len(shifts) >= 12 and np.abs(shifts).max() < 0.15, shifts
     plain = rectify_image_space(scene.photo, scene.sensor, image)
     assert np.abs(_tile_shifts(ref.image, plain.image, ref.valid & plain.valid)).max() > 2.0
+
+
+def _odm_ortho(tmp_path, project, photo, name):
+    from photolib.cli import main
+
+    out = tmp_path / name
+    argv = ["ortho", str(project), "--photo", photo, "--image", str(ODM / "images" / f"{photo}.tif")]
+    argv += ["--dem", str(ODM / "odm_dem" / "dsm.tif"), "--out", str(out), "--gsd", "0.25"]
+    argv += ["--bounds", "292780", "2730940", "292870", "2731040"]  # inside the DSM, seen by both
+    assert main(argv, stdout=io.StringIO(), stderr=io.StringIO()) == 0
+    return read_geotiff(out)
+
+
+def _grey_shifts(a, b):
+    va, vb = (a.data > 0).all(-1), (b.data > 0).all(-1)
+    A, B = a.data.astype(float).mean(-1), b.data.astype(float).mean(-1)
+    shifts, size = [], 40
+    for r0 in range(0, A.shape[0] - size, size // 2):
+        for c0 in range(0, A.shape[1] - size, size // 2):
+            sl = (slice(r0, r0 + size), slice(c0, c0 + size))
+            both = va[sl] & vb[sl]
+            if both.mean() > 0.9 and A[sl][both].std() > 5:  # the few masked cells filled with the tile's mean
+                ta, tb = (np.where(both, t[sl], t[sl][both].mean()) for t in (A, B))
+                shifts.append(phase_cross_correlation(ta, tb, upsample_factor=20)[0])
+    return np.array(shifts)
+
+
+def test_odm_orthophotos_of_two_oblique_photos_register_through_the_lens(tmp_path):
+    """data/odm through import: the orthophotos of two photos 90 degrees apart agree where both see the ground."""
+    from photolib.cli import main
+
+    project = tmp_path / "odm.json"
+    assert main(["import", str(ODM), "--out", str(project)], stdout=io.StringIO(), stderr=io.StringIO()) == 0
+    a = _odm_ortho(tmp_path, project, "100_0005_0018", "a.tif")
+    b = _odm_ortho(tmp_path, project, "100_0005_0136", "b.tif")
+    shifts = _grey_shifts(a, b)
+    assert len(shifts) >= 4 and np.median(np.hypot(*shifts.T)) < 1.0, shifts  # cells of 0.25 m
+    doc = json.loads(project.read_text())
+    for c in doc["cameras"].values():
+        del c["lens"]
+    pinhole = tmp_path / "pinhole.json"
+    pinhole.write_text(json.dumps(doc))
+    pa = _odm_ortho(tmp_path, pinhole, "100_0005_0018", "pa.tif")
+    pb = _odm_ortho(tmp_path, pinhole, "100_0005_0136", "pb.tif")
+    off = _grey_shifts(pa, pb)
+    assert len(off) == 0 or np.median(np.hypot(*off.T)) > 4.0, off

@@ -180,3 +180,25 @@ def test_tie_points_without_a_lens_stay_in_mm():
     doc = tie_point_project(project, _ties(project))
     assert doc["units"]["image"] == "mm"
     assert doc["points"]["t1"]["a"] == list(_ties(project).tracks[0].mm["a"])
+
+
+def test_monoplot_of_px_observations_through_the_lens():
+    from photolib.dem import DEM
+    from photolib.monoplot import monoplot
+
+    slope = lambda X, Y: 2.0 + 0.05 * X - 0.02 * Y  # noqa: E731
+    ground = GROUND.copy()
+    ground[:, 2] = slope(ground[:, 0], ground[:, 1])
+    xs, ys = np.arange(-60.0, 61.0, 1.0), np.arange(60.0, -61.0, -1.0)
+    dem = DEM(slope(xs[None, :], ys[:, None]), x_origin=-60.0, y_origin=60.0, cell_size=1.0)
+    doc = document()
+    model = lens_model()
+    project = parse_project({**doc, "points": {}})
+    doc["points"] = {}
+    for i, X in enumerate(ground):
+        row, col = model.photo_to_pixel(*collinearity(project.photo("a"), X))
+        doc["points"][str(i)] = {"a": [float(col), float(row)]}
+    project = parse_project(doc)
+    xy = [project.points[str(i)]["a"] for i in range(len(ground))]
+    r = monoplot(project.photo("a"), dem, xy)
+    np.testing.assert_allclose(r.ground, ground, atol=2e-3)
