@@ -46,6 +46,7 @@ from skimage.util import img_as_float
 
 from ._checks import finite_number, positive_int, positive_number
 from .collinearity import collinearity, depth, inverse_collinearity
+from .distortion import LensModel
 from .errors import ImageFileError, InputError
 from .io import Project
 
@@ -56,6 +57,7 @@ __all__ = [
     "grey_image",
     "detect_keypoints",
     "match_pair",
+    "ideal_pixels",
     "overlap_mask",
     "footprint_overlap",
     "overlapping_pairs",
@@ -258,6 +260,7 @@ def match_pair(
     max_trials: int = 2000,
     seed: int = 0,
     candidates: tuple[npt.ArrayLike, npt.ArrayLike] | None = None,
+    lenses: tuple[LensModel | None, LensModel | None] | None = None,
 ) -> PairMatches:
     """Match the keypoints of two photos: ratio test, cross-check, RANSAC on the fundamental matrix.
 
@@ -278,6 +281,10 @@ def match_pair(
     candidates : (mask a, mask b), optional
         Boolean masks (n_a,), (n_b,) of the keypoints that may match (e.g. from
         :func:`overlap_mask`); default all.
+    lenses : (LensModel or None, LensModel or None), optional
+        The photos' lens models: RANSAC then runs on the keypoints' distortion-free pixel positions
+        (:func:`ideal_pixels`), where the epipolar geometry of a fundamental matrix holds; the matches
+        keep the measured positions.
 
     Returns
     -------
@@ -305,7 +312,9 @@ def match_pair(
         index = np.column_stack([ia[index[:, 0]], ib[index[:, 1]]])
     else:
         index = np.empty((0, 2), dtype=np.intp)
-    F, inlier, sampson = _ransac_fundamental(a.pixel[index[:, 0]], b.pixel[index[:, 1]], threshold_px, max_trials, seed)
+    la, lb = lenses or (None, None)
+    pa, pb = ideal_pixels(a.pixel[index[:, 0]], la), ideal_pixels(b.pixel[index[:, 1]], lb)
+    F, inlier, sampson = _ransac_fundamental(pa, pb, threshold_px, max_trials, seed)
     return PairMatches(
         photos=(a.photo, b.photo),
         n_keypoints=(len(a), len(b)),
@@ -376,6 +385,29 @@ def overlap_mask(project: Project, kp: Keypoints, other: str, height: float, *, 
     inside = (row >= -margin * H - 0.5) & (row <= (1 + margin) * H - 0.5)
     inside &= (col >= -margin * W - 0.5) & (col <= (1 + margin) * W - 0.5)
     return inside & (depth(to, ground) < 0)
+
+
+def ideal_pixels(pixel: np.ndarray, lens: LensModel | None) -> np.ndarray:
+    """Where a distortion-free camera with the lens's sensor would have imaged pixel positions (row, col), (n, 2).
+
+    ``pixel`` itself without a lens; a position beyond the lens's fold stays as it is.
+
+    Examples
+    --------
+    >>> from photolib.brown import BrownConrady
+    >>> from photolib.orientation import Camera
+    >>> from photolib.sensor import Sensor
+    >>> lens = BrownConrady(Camera(0, 0, 10.0), Sensor(1000, 800, 0.01), k1=-0.2)
+    >>> ideal_pixels(np.array([[779.5, 784.5]]), lens).round(6).tolist()    # 5 mm from the centre, undistorted
+    [[799.5, 799.5]]
+    """
+    if lens is None or len(pixel) == 0:
+        return pixel
+    x, y = lens.pixel_to_photo(pixel[:, 0], pixel[:, 1], errors="flag")
+    out = np.column_stack(lens.sensor.photo_to_pixel(x, y))
+    bad = ~np.isfinite(out).all(axis=1)
+    out[bad] = pixel[bad]
+    return out
 
 
 def _ransac_fundamental(

@@ -382,7 +382,8 @@ def find_tie_points(
                 overlap_mask(project, kps[a], b, height, margin=margin),
                 overlap_mask(project, kps[b], a, height, margin=margin),
             )
-        pairs[(a, b)] = match_pair(kps[a], kps[b], candidates=cand, **opts)
+        lenses = tuple(project.lenses.get(project.camera(p).name) for p in (a, b))
+        pairs[(a, b)] = match_pair(kps[a], kps[b], candidates=cand, lenses=lenses, **opts)
     t_match = time.perf_counter()
     tracks, conflicts = _tracks(project, kps, pairs)
     timings = {"keypoints": t_kp - start, "matching": t_match - t_kp, "tracks": time.perf_counter() - t_match}
