@@ -402,7 +402,7 @@ def rectify_image_space(
     )
     lens = None if isinstance(sensor, Sensor) else sensor  # a lens model: no matrix from photo mm to pixels
     # out (col, row, 1) -> in (col, row, 1); through a lens: -> ideal photo (x, y, 1), then the lens's map
-    T = (np.eye(3) if lens else sensor.pixel_from_photo) @ np.linalg.inv(H) @ A_out
+    T = (np.eye(3) if lens is not None else sensor.pixel_from_photo) @ np.linalg.inv(H) @ A_out
     block_rows = max(1, BLOCK_CELLS // cols) if block_rows is None else int(block_rows)
     blocks = [(r0, min(block_rows, rows - r0)) for r0 in block_starts(rows, block_rows)]
     valid = valid_output(T, blocks, cols, sensor, invalid, method, lens)

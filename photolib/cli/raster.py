@@ -89,6 +89,8 @@ The photo's camera needs a "sensor" entry in the project file:
   "cameras": {"cam": {"x0": ..., "y0": ..., "f": ...,
                       "sensor": {"width_px": W, "height_px": H, "pixel_size": MM}}}
 (pixel (row r, col c) has its centre at x = (c + 0.5 - W/2) p, y = (H/2 - (r + 0.5)) p mm).
+A "lens" entry beside it (e.g. {"model": "brown", "k1": ..., ...}, written by python -m photolib
+import) maps the ground through the lens's distortion: ground -> ideal photo mm -> pixel.
 The image (TIFF, PNG, JPEG; grey or RGB, 8 or 16 bit) must be W x H pixels.
 
 Output: OUT.tif (GeoTIFF: ModelPixelScale/ModelTiepoint, PixelIsArea, the project's
