@@ -255,10 +255,15 @@ def instance_of(
     """
     if not isinstance(value, cls):
         got = type(value).__name__
+        kind = _CLASS_NAMES.get(cls.__name__, cls.__name__)
         if name is None:
-            raise error(f"{_prefix(what)}expected a photolib {cls.__name__}, got {got}")
-        raise error(f"{_prefix(what)}{name} must be a photolib {cls.__name__}, got {got}")
+            raise error(f"{_prefix(what)}expected a photolib {kind}, got {got}")
+        raise error(f"{_prefix(what)}{name} must be a photolib {kind}, got {got}")
     return value
+
+
+#: How a message names a class whose own name a user does not know (a protocol several classes satisfy).
+_CLASS_NAMES = {"PixelGeometry": "Sensor or lens model (BrownConrady, ...)"}
 
 
 def coordinates(
