@@ -25,6 +25,8 @@ M^T belongs) -- gives a hint. It never prints the correct answer.
 - :mod:`~photolib.workbook.exercises.resection_steps`: the steps of that resection, written with numpy (notebook 08);
 - :mod:`~photolib.workbook.exercises.real_photos`: a feature of two real photos intersected (notebook 09).
 
+Each student's exercise data are drawn for their id (:mod:`~photolib.workbook.exercises.students`);
+what a course hands out is written by :mod:`~photolib.workbook.exercises.release`.
 The student copies of the notebooks are made by :mod:`photolib.workbook.student_copies`
 (``python -m photolib.workbook.exercises [--check]``); its names are re-exported here.
 """
@@ -62,6 +64,7 @@ from .resection import (
 )
 from .resection_steps import RESECTION_STEPS_TOLERANCE, check_resection_steps
 from .rotation_steps import ROTATION_EXERCISE, ROTATION_STEPS_TOLERANCE, check_rotation_steps
+from .students import StudentUnknown, register_student, student_id
 
 __all__ = [
     # reports
@@ -118,6 +121,10 @@ __all__ = [
     # real photos (notebook 09)
     "REAL_PHOTOS_EXERCISE",
     "check_exercise_real_photos",
+    # whose exercise data (photolib.workbook.exercises.students)
+    "StudentUnknown",
+    "register_student",
+    "student_id",
     # student copies (photolib.workbook.student_copies)
     "NOTEBOOK_DIR",
     "student_copy",

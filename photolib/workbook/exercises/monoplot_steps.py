@@ -115,7 +115,7 @@ def _passes(C: np.ndarray, d: np.ndarray, z: float, height: Lookup, max_passes: 
     """
     rows: list[tuple[float, float, float]] = []
     with np.errstate(all="ignore"):
-        for _ in range(max_passes):
+        while len(rows) < max_passes:
             X, Y = C[:2] + (z - C[2]) * d[:2] / d[2]
             h = height(float(X), float(Y))
             if not np.isfinite(h):

@@ -208,7 +208,8 @@ Variant = tuple[str, np.ndarray]  # (hint key, the mistake's numbers in the refe
 def _linearise(photos: Sequence[Photo], X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """F, G (2n,), mm, and A (2n, 3), mm/m, at the point X (rows x1, y1, x2, y2, ...)."""
     parts = [ground_jacobian(p, X, check=False) for p in photos]
-    return np.concatenate([F for F, _ in parts]), np.concatenate([J for _, J in parts])
+    values, partials = zip(*parts)
+    return np.concatenate(values), np.concatenate(partials)
 
 
 def _solve(

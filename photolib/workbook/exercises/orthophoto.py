@@ -292,7 +292,7 @@ def check_exercise_ortho_cell(
     ph, sensor, dem = scene_photo(spec["photo"], project=load_project(data_path(spec["project"])))
     grid = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
     X, Y = grid.xy_of(r, c)
-    Z = float(dem.height(X, Y))
+    Z = float(np.asarray(dem.height(X, Y)))
     x, y = collinearity(ph, [X, Y, Z])
     prow, pcol = sensor.photo_to_pixel(x, y)
     ref = {"X": X, "Y": Y, "Z": Z, "x": x, "y": y, "row": prow, "col": pcol}

@@ -151,8 +151,8 @@ def _exercise() -> tuple[Camera, list[str], np.ndarray, np.ndarray, dict]:
     """Camera, GCP ids, ground (n, 3), xy (n, 2) mm by id, and the format fields of the hints."""
     ex = resection_exercise_data()
     ids = list(ex.control)
-    rc = np.array([ex.measurements[i] for i in ids])
-    xy = np.column_stack(ex.sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
+    pixels = np.array([ex.measurements[i] for i in ids])
+    xy = np.column_stack(ex.sensor.pixel_to_photo(pixels[:, 0], pixels[:, 1]))
     fields = dict(p=ex.sensor.pixel_size, x0=ex.camera.x0, y0=ex.camera.y0, n=len(ids))
     return ex.camera, ids, np.array([ex.control[i] for i in ids]), xy, fields
 
