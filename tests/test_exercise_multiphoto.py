@@ -253,7 +253,8 @@ def test_graded_mode_never_says_how_far():
         hinted = check_exercise_multiphoto(MISTAKES["sigma0 over 2n"][0]())
     finally:
         set_feedback_mode(None)
-    assert all(p.status == "wrong" and np.isnan(p.distance) for p in report.points), report
+    assert all(p.status in ("wrong", "recorded") and np.isnan(p.distance) for p in report.points), report
+    assert {p.point for p in report.points if p.status == "recorded"} == {"blunder", "redundancy"}
     assert "off by" not in repr(report) and "off by" not in repr(hinted)
     assert "r = 2n - u" in hinted["sigma0"].message
 

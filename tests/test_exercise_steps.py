@@ -183,5 +183,5 @@ def test_graded_mode_never_says_how_far():
     finally:
         set_feedback_mode(None)
     for report in reports:
-        assert all(p.status == "wrong" and np.isnan(p.distance) for p in report.points), report
+        assert all(p.status in ("wrong", "recorded") and np.isnan(p.distance) for p in report.points), report
         assert "off by" not in repr(report)

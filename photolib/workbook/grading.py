@@ -55,7 +55,7 @@ import re
 import signal
 import sys
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -82,7 +82,7 @@ from .exercises import (
     check_resection_steps,
     check_rotation_steps,
 )
-from .exercises.feedback import ExerciseReport, set_feedback_mode
+from .exercises.feedback import ExerciseReport, scoring
 from .grading_files import (
     Listing,
     NotebookReadError,
@@ -309,15 +309,6 @@ class Graded:
     graded: bool = True
 
 
-@contextlib.contextmanager
-def _graded_mode() -> Iterator[None]:
-    set_feedback_mode("graded")
-    try:
-        yield
-    finally:
-        set_feedback_mode(None)
-
-
 def _row(student: str, notebook: str, exercise: str, item: str, score: int, feedback: str) -> dict:
     return dict(
         student=student, notebook=notebook, exercise=exercise, item=item, score=score, max_score=1, feedback=feedback
@@ -330,7 +321,7 @@ def zero_rows(student: str, notebook: str, reason: str) -> list[dict]:
     The items are those a check gives for no answer (the same rows as an untouched copy).
     """
     rows = []
-    with _graded_mode():
+    with scoring():
         for exercise, _, check in GRADED[notebook]:
             report = check(None)
             rows += [_row(student, notebook, exercise, report.label(p), 0, reason) for p in report.points]
@@ -341,7 +332,7 @@ def _checked_rows(student: str, notebook: str, answers: dict, stopped: str) -> t
     """The rows of the checked answers (those that scored 0 say where the notebook ``stopped``), and the
     exercises whose check failed on the answer (scored 0 with the reason)."""
     rows, failed = [], []
-    with _graded_mode():
+    with scoring():
         for exercise, var, check in GRADED[notebook]:
             try:
                 report = check(answers.get(var))

@@ -26,6 +26,7 @@ from .feedback import (
     answer_dict,
     as_vector,
     closest_hint,
+    fixed_tolerance,
     grade_points,
     item_feedback,
     missing,
@@ -40,6 +41,7 @@ __all__ = [
     "INTERSECTION_HINTS",
     "INTERSECTION_MISTAKES",
     "check_points",
+    "points_report",
     "check_exercise_5_1",
     "check_exercise_5_2",
     "check_dlt_vs_collinearity",
@@ -152,7 +154,7 @@ def _intersection_hint(
     return hint
 
 
-def check_points(
+def points_report(
     answers: dict | None,
     method: str,
     *,
@@ -202,6 +204,11 @@ def check_points(
     return ExerciseReport(title, items, unknown=unknown_keys(answers, points))
 
 
+#: :func:`points_report` as students call it: ``tolerance=`` counts in the self-study mode only.
+check_points = fixed_tolerance(points_report)
+
+
+@fixed_tolerance
 def check_exercise_5_1(answers: dict | None, tolerance: float = 0.01) -> ExerciseReport:
     """Self-check of exercise 5, part 1: points 2-8 by DLT intersection.
 
@@ -228,9 +235,10 @@ def check_exercise_5_1(answers: dict | None, tolerance: float = 0.01) -> Exercis
       point 7: not attempted
       point 8: not attempted
     """
-    return check_points(answers, "dlt", tolerance=tolerance, title="exercise 5.1 (DLT)")
+    return points_report(answers, "dlt", tolerance=tolerance, title="exercise 5.1 (DLT)")
 
 
+@fixed_tolerance
 def check_exercise_5_2(answers: dict | None, tolerance: float = 0.01) -> ExerciseReport:
     """Self-check of exercise 5, part 2: the same points 2-8, by collinearity intersection (least squares).
 
@@ -248,9 +256,10 @@ def check_exercise_5_2(answers: dict | None, tolerance: float = 0.01) -> Exercis
     -------
     ExerciseReport
     """
-    return check_points(answers, "collinearity", tolerance=tolerance, title="exercise 5.2 (collinearity)")
+    return points_report(answers, "collinearity", tolerance=tolerance, title="exercise 5.2 (collinearity)")
 
 
+@fixed_tolerance
 def check_dlt_vs_collinearity(differences: dict | None, tolerance: float = 0.001) -> ExerciseReport:
     """Self-check of notebook 03's exercise 5.2b: the differences DLT - collinearity of points 2-8, in mm.
 

@@ -8,17 +8,26 @@ The typical mistakes themselves are in :mod:`~photolib.workbook.exercises.mistak
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import inspect
 import os
 import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = [
     "FEEDBACK_MODES",
+    "MODE_ALIASES",
+    "RECORDED",
     "feedback_mode",
     "set_feedback_mode",
+    "instructor_mode",
+    "scoring",
+    "scoring_now",
+    "fixed_tolerance",
     "unknown_keys",
     "without_distance",
     "MODE_VARIABLE",
@@ -43,46 +52,128 @@ __all__ = [
 #: The message of an entry without an answer.
 NOT_ATTEMPTED = "not attempted"
 
-#: "self-study" says how far off a wrong answer is; "graded" says only right / wrong / which step (no oracle).
-FEEDBACK_MODES = ("self-study", "graded")
+#: The message of an answer in the exam mode (and of a guessable answer in the course mode).
+RECORDED = "recorded"
 
-#: The environment variable that chooses the mode (the grading command sets it to "graded").
+#: "self-study" says how far off a wrong answer is; "course" only right / wrong / the hint (no oracle),
+#: a count or choice only once the steps it follows from are right; "exam" only "recorded".
+FEEDBACK_MODES = ("self-study", "course", "exam")
+
+#: Other names of the modes: "graded" (the course mode's name before the exam mode came).
+MODE_ALIASES = {"graded": "course"}
+
+#: The environment variable that chooses the mode (the instructor's; the grade command scores in its own process).
 MODE_VARIABLE = "PHOTOLIB_FEEDBACK"
 
+_STRICTNESS = {m: k for k, m in enumerate(FEEDBACK_MODES)}
+
 _mode: list[str] = []
+_scoring: list[bool] = []
+
+
+def _mode_name(value: str | None, *, default: str = "self-study") -> str:
+    """A mode from a name or alias; an unknown name is the course mode (never looser than asked)."""
+    if value is None or not value.strip():
+        return default
+    value = MODE_ALIASES.get(value.strip(), value.strip())
+    return value if value in _STRICTNESS else "course"
+
+
+def _stricter(a: str, b: str) -> str:
+    return a if _STRICTNESS[a] >= _STRICTNESS[b] else b
+
+
+#: The mode the environment gave when photolib was imported: a later change of ``os.environ`` in a
+#: kernel cannot loosen it.
+_MODE_AT_IMPORT = _mode_name(os.environ.get(MODE_VARIABLE))
+
+
+def instructor_mode() -> str:
+    """The mode of ``$PHOTOLIB_FEEDBACK`` (the stricter of its value at import and now; unset: "self-study")."""
+    return _stricter(_MODE_AT_IMPORT, _mode_name(os.environ.get(MODE_VARIABLE)))
 
 
 def set_feedback_mode(mode: str | None) -> None:
-    """Choose the feedback of every check: "self-study", "graded", or None (from ``$PHOTOLIB_FEEDBACK``)."""
-    if mode is not None and mode not in FEEDBACK_MODES:
+    """Choose the feedback of every check: "self-study", "course" (alias "graded"), "exam", or None (the instructor's).
+
+    A mode looser than the instructor's (``$PHOTOLIB_FEEDBACK``) has no effect: a student in the course
+    mode cannot switch back to self-study.
+    """
+    if mode is not None and mode not in FEEDBACK_MODES and mode not in MODE_ALIASES:
         raise ValueError(f"mode must be one of {FEEDBACK_MODES}, not {mode!r}")
-    _mode[:] = [] if mode is None else [mode]
+    _mode[:] = [] if mode is None else [_mode_name(mode)]
 
 
 def feedback_mode() -> str:
-    """The feedback mode in force: set by :func:`set_feedback_mode`, else ``$PHOTOLIB_FEEDBACK``, else "self-study".
+    """The feedback mode in force: the stricter of :func:`set_feedback_mode`'s and the instructor's.
 
     Examples
     --------
     >>> set_feedback_mode("graded"); feedback_mode()
-    'graded'
+    'course'
     >>> set_feedback_mode(None)
     """
-    if _mode:
-        return _mode[0]
-    env = os.environ.get(MODE_VARIABLE, "self-study")
-    return env if env in FEEDBACK_MODES else "graded"
+    return _stricter(_mode[0], instructor_mode()) if _mode else instructor_mode()
 
 
-_OFF_BY = re.compile(r"off by (up to )?[-+0-9.e]+ ?\S*( \(most in [^)]*\))?( -- )?")
+def scoring_now() -> bool:
+    """Whether a grader is scoring (:func:`scoring`): every verdict is given, never a distance."""
+    return bool(_scoring)
+
+
+@contextlib.contextmanager
+def scoring() -> Iterator[None]:
+    """The graders' mode, in their own process: each answer right or wrong, with the hint, never how far off."""
+    _scoring.append(True)
+    try:
+        yield
+    finally:
+        _scoring.pop()
+
+
+_OFF_BY = re.compile(r"^(wrong: )?off by (up to )?[-+0-9.e]+ ?[^\s,;:]*( \(relative\))?( \(most in [^)]*\))?( -- )?")
 
 
 def without_distance(entry: PointFeedback) -> PointFeedback:
-    """The entry as the graded mode shows it: "wrong", the hint, no distance."""
+    """The entry as the course mode shows it: "wrong", the hint, no distance.
+
+    Only the leading "off by ..." of a message is a distance; a hint that says "off by a factor of 1000"
+    or "a unit is off by 1000: ..." is kept whole.
+
+    >>> without_distance(PointFeedback("x", "wrong", 0.5, "off by 0.5 mm -- hint: a unit is off by 1000: mm")).message
+    'wrong -- hint: a unit is off by 1000: mm'
+    """
     if entry.status != "wrong":
-        return PointFeedback(entry.point, entry.status, np.nan, entry.message)
+        return PointFeedback(entry.point, entry.status, np.nan, entry.message, entry.guessable)
     msg = _OFF_BY.sub("wrong -- ", entry.message).rstrip(" -")
-    return PointFeedback(entry.point, entry.status, np.nan, msg if msg.startswith("wrong") else "wrong -- " + msg)
+    msg = msg if msg.startswith("wrong") else "wrong -- " + msg
+    return PointFeedback(entry.point, entry.status, np.nan, msg, entry.guessable)
+
+
+def fixed_tolerance(check: Callable) -> Callable:
+    """A check whose ``tolerance...`` arguments count only in the self-study mode.
+
+    In the course and exam modes (and when a grader scores) the task's tolerances hold: an argument
+    ``tolerance=`` is left out, and the report says so. (A tolerance that could be chosen would make
+    the check an oracle: bisection on it finds the answer.)
+    """
+    signature = inspect.signature(check)
+    names = [n for n in signature.parameters if n.startswith("tolerance")]
+
+    @functools.wraps(check)
+    def checked(*args: object, **kwargs: object) -> ExerciseReport:
+        if feedback_mode() == "self-study" and not scoring_now():
+            return check(*args, **kwargs)
+        bound = signature.bind(*args, **kwargs)
+        given = [n for n in names if n in bound.arguments]
+        for n in given:
+            del bound.arguments[n]
+        report = check(*bound.args, **bound.kwargs)
+        if given:
+            report.notes.append(f"{', '.join(given)} ignored: the task's tolerances hold in the {feedback_mode()} mode")
+        return report
+
+    return checked
 
 
 def unknown_keys(answers: Mapping, known: Iterable[str]) -> list[str]:
@@ -102,12 +193,38 @@ def unknown_keys(answers: Mapping, known: Iterable[str]) -> list[str]:
 
 @dataclass
 class PointFeedback:
-    """Feedback on one point: ``status`` is "correct", "wrong", "invalid" or "missing"."""
+    """Feedback on one point: ``status`` is "correct", "wrong", "invalid", "missing" or "recorded".
+
+    ``guessable`` marks a count or a choice (the number of iterations, which observation is the
+    blunder): the course mode tells it right or wrong only once the other answers of the exercise,
+    the steps it follows from, are right.
+    """
 
     point: str
     status: str
     distance: float
     message: str
+    guessable: bool = False
+
+
+def recorded(entry: PointFeedback, why: str = "") -> PointFeedback:
+    """The entry with its verdict withheld ("recorded"; missing and invalid answers stay as they are)."""
+    if entry.status in ("missing", "invalid"):
+        return entry
+    return PointFeedback(entry.point, "recorded", np.nan, RECORDED + why, entry.guessable)
+
+
+def shown(points: Sequence[PointFeedback], mode: str) -> list[PointFeedback]:
+    """The entries as the ``mode`` shows them (see :data:`FEEDBACK_MODES`; a grader's scoring shows every verdict)."""
+    if scoring_now():
+        return [without_distance(p) for p in points]
+    if mode == "self-study":
+        return list(points)
+    if mode == "exam":
+        return [recorded(p, " (scored when graded)") for p in points]
+    others_right = all(p.status == "correct" for p in points if not p.guessable)
+    why = " (right or wrong is shown once the other answers are right: it follows from them)"
+    return [recorded(p, why) if p.guessable and not others_right else without_distance(p) for p in points]
 
 
 class ExerciseReport:
@@ -122,23 +239,28 @@ class ExerciseReport:
     #: What the heading counts ("3 of 7 points correct").
     noun = "points"
 
-    def __init__(self, title: str, points: list[PointFeedback], *, unknown: Sequence[str] = ()) -> None:
+    def __init__(
+        self, title: str, points: list[PointFeedback], *, unknown: Sequence[str] = (), guessable: Sequence[str] = ()
+    ) -> None:
         self.title = title
-        self.mode = feedback_mode()
-        self.points = points if self.mode == "self-study" else [without_distance(p) for p in points]
+        self.mode = "scoring" if scoring_now() else feedback_mode()
+        for p in points:
+            p.guessable = p.guessable or p.point in guessable
+        self.points = shown(points, self.mode)
         self.unknown = list(unknown)
+        self.notes: list[str] = []
 
     def score(self, points: float = 1.0) -> float:
-        """The share of correct entries times ``points`` (what an nbgrader test cell returns for partial credit)."""
+        """The share of correct entries times ``points`` (0 for what is only recorded: the grader scores it)."""
         n_ok = sum(p.status == "correct" for p in self.points)
         return round(points * n_ok / max(len(self.points), 1), 4)
 
     def warnings(self) -> list[str]:
-        """The report's warnings: the unknown keys (a misspelt key is not an answer)."""
+        """The report's warnings: the unknown keys (a misspelt key is not an answer), and its notes."""
         return [
             f"warning: {k!r} is not an answer this exercise asks for (misspelt? keys are case-sensitive)"
             for k in self.unknown
-        ]
+        ] + [f"note: {n}" for n in self.notes]
 
     @property
     def all_correct(self) -> bool:
@@ -164,6 +286,9 @@ class ExerciseReport:
         """The first line of the text form: the title and how many entries are correct."""
         if not self.attempted:
             return f"{self.title}: not attempted yet"
+        if self.mode == "exam":
+            n = sum(p.status == "recorded" for p in self.points)
+            return f"{self.title}: {n} of {len(self.points)} {self.noun} recorded (exam: scored when graded)"
         n_ok = sum(p.status == "correct" for p in self.points)
         return f"{self.title}: {n_ok} of {len(self.points)} {self.noun} correct"
 
@@ -193,8 +318,9 @@ class ItemizedReport(ExerciseReport):
         labels: Mapping[str, str] | None = None,
         *,
         unknown: Sequence[str] = (),
+        guessable: Sequence[str] = (),
     ) -> None:
-        super().__init__(title, points, unknown=unknown)
+        super().__init__(title, points, unknown=unknown, guessable=guessable)
         self.labels = dict(labels or {})
 
     def label(self, entry: PointFeedback) -> str:
@@ -252,7 +378,9 @@ def count_feedback(key: str, hint: str | None, fallback: str) -> PointFeedback:
     >>> count_feedback("passes", None, "count the passes of your loop").message
     'wrong -- count the passes of your loop'
     """
-    return item_feedback(key, "wrong", np.nan, f"wrong -- hint: {hint}" if hint else f"wrong -- {fallback}")
+    entry = item_feedback(key, "wrong", np.nan, f"wrong -- hint: {hint}" if hint else f"wrong -- {fallback}")
+    entry.guessable = True
+    return entry
 
 
 def as_vector(value: object, n: int) -> np.ndarray | None:

@@ -34,13 +34,14 @@ from photolib import (
 )
 
 from ..datasets import load_lecture5
-from .dlt_collinearity import INTERSECTION_HINTS, INTERSECTION_MISTAKES, check_points
+from .dlt_collinearity import INTERSECTION_HINTS, INTERSECTION_MISTAKES, points_report
 from .feedback import (
     ItemizedReport,
     PointFeedback,
     answer_dict,
     as_vector,
     count_feedback,
+    fixed_tolerance,
     item_feedback,
     missing,
     same_status,
@@ -227,6 +228,7 @@ def _system_variants(refs: list[np.ndarray], photos: list, xy: np.ndarray, tols:
     return out
 
 
+@fixed_tolerance
 def check_dlt_steps(answers: dict | None, tolerance: Mapping[str, float] | None = None) -> ItemizedReport:
     """Self-check of notebook 02's steps of Example 1: the DLT parameters of both photos, A and L of point 1.
 
@@ -342,10 +344,11 @@ def _iterations_item(value: object, n: int) -> PointFeedback:
 
 def _final_item(value: object, tol: float) -> PointFeedback:
     """The final point 1, graded as exercise 5.2 grades a point (with its hints)."""
-    entry = check_points({"1": value}, "collinearity", points=("1",), tolerance=tol).points[0]
+    entry = points_report({"1": value}, "collinearity", points=("1",), tolerance=tol).points[0]
     return PointFeedback("final", entry.status, entry.distance, entry.message)
 
 
+@fixed_tolerance
 def check_collinearity_steps(answers: dict | None, tolerance: Mapping[str, float] | None = None) -> ItemizedReport:
     """Self-check of notebook 03's steps of Example 2 for point 1: initial values, iteration 1, iterations, result.
 
@@ -390,4 +393,4 @@ def check_collinearity_steps(answers: dict | None, tolerance: Mapping[str, float
     ]
     items.append(_iterations_item(answers.get("iterations"), len(result.history)))
     items.append(_final_item(answers.get("final"), tol["final"]))
-    return ItemizedReport(title, items, unknown=unknown_keys(answers, keys))
+    return ItemizedReport(title, items, unknown=unknown_keys(answers, keys), guessable=("iterations",))

@@ -28,7 +28,7 @@ from photolib import (
 
 from ..datasets import data_path, load_lecture5
 from .dlt_collinearity import EXERCISE_POINTS
-from .feedback import ExerciseReport, answer_dict, closest_hint, grade_points, missing, same_status
+from .feedback import ExerciseReport, answer_dict, closest_hint, fixed_tolerance, grade_points, missing, same_status
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, units_hint
 
 __all__ = ["MONOPLOT_DEM", "MONOPLOT_HINTS", "ray_or_terrain_hint", "check_exercise_monoplot"]
@@ -132,6 +132,7 @@ def ray_or_terrain_hint(a: np.ndarray, centre: np.ndarray, ray: np.ndarray, dem:
     return None
 
 
+@fixed_tolerance
 def check_exercise_monoplot(
     answers: dict | None, photo: str = "2", *, points: Sequence[str] = EXERCISE_POINTS, tolerance: float = 0.01
 ) -> ExerciseReport:

@@ -30,6 +30,7 @@ from .feedback import (
     answer_dict,
     as_vector,
     count_feedback,
+    fixed_tolerance,
     grade_number,
     item_feedback,
     missing,
@@ -325,6 +326,7 @@ def _grade_final(s: _Steps) -> PointFeedback:
     return _grade_point("final", a, s.final, tol, candidates, fallback, extra)
 
 
+@fixed_tolerance
 def check_monoplot_steps(answers: dict | None, tolerance: Mapping[str, float] | None = None) -> ItemizedReport:
     """Self-check of notebook 05's steps exercise: the lecture's DEM loop by hand for point 5 on photo 2.
 
@@ -370,4 +372,4 @@ def check_monoplot_steps(answers: dict | None, tolerance: Mapping[str, float] | 
     s = _Steps(answers, photo, read_dem(data_path(MONOPLOT_DEM)), xy, tol)
     history = _grade_history(s)  # before passes and final, which use what the history was recognised as
     items = [_grade_start(s), _grade_first(s), history, _grade_passes(s), _grade_final(s)]
-    return ItemizedReport(title, items, _LABELS, unknown=unknown)
+    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable=("passes",))

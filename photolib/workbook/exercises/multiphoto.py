@@ -28,7 +28,7 @@ from photolib import Photo, PhotolibError, collinearity, collinearity_intersecti
 
 from ..datasets import load_lecture5
 from . import feedback
-from .feedback import ItemizedReport, PointFeedback, item_feedback, missing
+from .feedback import ItemizedReport, PointFeedback, fixed_tolerance, item_feedback, missing
 from .mistakes import RADIANS_HINT, UNITS_HINT, as_radians_mistake, transposed_mistake
 
 __all__ = [
@@ -448,6 +448,7 @@ def _blunder_item(value: object, ref: tuple[str, str], plain: tuple[str, str], n
     return item_feedback("blunder", "wrong", np.nan, "wrong -- the blunder is where |w| is largest")
 
 
+@fixed_tolerance
 def check_exercise_multiphoto(answers: dict | None) -> ItemizedReport:
     """Self-check of notebook 04's exercise: the precision of point C from four photos, and its blunder.
 
@@ -501,4 +502,5 @@ def check_exercise_multiphoto(answers: dict | None) -> ItemizedReport:
             items.append(_blunder_item(answers.get(key), labels[bad], labels[plain], names))
         else:
             items.append(_grade(key, answers.get(key), refs[key], tol[key], variants[key]))
-    return ItemizedReport(title, items, _LABELS, unknown=feedback.unknown_keys(answers, _KEYS))
+    unknown = feedback.unknown_keys(answers, _KEYS)
+    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable=("redundancy", "blunder"))

@@ -17,7 +17,15 @@ from photolib.plausibility import collect_notes
 
 from ..datasets import data_path
 from ..scene import scene_photo
-from .feedback import ItemizedReport, PointFeedback, answer_dict, grade_number, same_status, wrong_feedback
+from .feedback import (
+    ItemizedReport,
+    PointFeedback,
+    answer_dict,
+    fixed_tolerance,
+    grade_number,
+    same_status,
+    wrong_feedback,
+)
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake
 
 __all__ = ["ORTHO_CELL_EXERCISE", "check_exercise_ortho_cell"]
@@ -233,6 +241,7 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
         g.fail(k, hint, "row, col from x, y by the sensor (Sensor.photo_to_pixel)")
 
 
+@fixed_tolerance
 def check_exercise_ortho_cell(
     answers: dict | None,
     *,

@@ -26,6 +26,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     as_vector,
+    fixed_tolerance,
     grade_number,
     item_feedback,
     missing,
@@ -187,6 +188,7 @@ def _grade_dz(value: object, ref: Mapping, tol: float, ground: Mapping, dem: DEM
     return wrong_feedback("dZ", abs(v - ref["dZ"]), "m", hint, "dZ = Z - the DEM's bilinear height at (X, Y)")
 
 
+@fixed_tolerance
 def check_exercise_real_photos(
     answers: Mapping | None, *, tolerance_image: float = 0.001, tolerance_ground: float = 0.05
 ) -> ItemizedReport:

@@ -18,6 +18,7 @@ from .feedback import (
     ItemizedReport,
     PointFeedback,
     answer_dict,
+    fixed_tolerance,
     grade_number,
     item_feedback,
     missing,
@@ -183,6 +184,7 @@ def _grade_gsd(g: object, gsd: float, ph: Photo, sensor: Sensor, gsd_tolerance: 
     return wrong_feedback("gsd", d, "m", hint, "GSD = pixel size x (Z0 - Z) / f with the mean terrain height Z")
 
 
+@fixed_tolerance
 def check_exercise_rectify_corners(
     answers: dict | None, *, photo: str | None = None, tolerance: float = 0.01, gsd_tolerance: float = 0.005
 ) -> ItemizedReport:

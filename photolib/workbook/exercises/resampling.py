@@ -26,7 +26,16 @@ from photolib.kernels import keys_weights
 
 from ..datasets import data_path
 from ..scene import load_scene
-from .feedback import ItemizedReport, PointFeedback, answer_dict, as_vector, item_feedback, missing, unknown_keys
+from .feedback import (
+    ItemizedReport,
+    PointFeedback,
+    answer_dict,
+    as_vector,
+    fixed_tolerance,
+    item_feedback,
+    missing,
+    unknown_keys,
+)
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake
 
 __all__ = ["IMAGE_RECTIFICATION_EXERCISE", "IMAGE_RECTIFICATION_TOLERANCE", "check_exercise_image_rectification"]
@@ -398,6 +407,7 @@ def _references(photo: Photo, sensor: Sensor, spec: Mapping, image: np.ndarray |
     return ref
 
 
+@fixed_tolerance
 def check_exercise_image_rectification(
     answers: dict | None, *, tolerance: Mapping[str, float] | None = None
 ) -> ItemizedReport:

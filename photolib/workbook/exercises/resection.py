@@ -28,7 +28,7 @@ from photolib import (
 
 from ..datasets import data_path
 from ..scene import scene_photo
-from .feedback import ExerciseReport, PointFeedback, feedback_mode, missing, same_status
+from .feedback import ExerciseReport, PointFeedback, feedback_mode, fixed_tolerance, missing, same_status, scoring_now
 
 __all__ = [
     "RESECTION_EXERCISE_PHOTO",
@@ -340,6 +340,7 @@ def _grade_parts(
     return items
 
 
+@fixed_tolerance
 def check_exercise_resection(
     answer: Mapping | Photo | object,
     *,
@@ -439,9 +440,9 @@ def _decimals(v: float) -> int:
 def _rounding_hint(angles: np.ndarray, centre: np.ndarray, ref: np.ndarray, tolerances: tuple) -> str | None:
     """The hint when the answer is the reference rounded to the decimals it was given with (and more coarsely than asked).
 
-    Not in the graded mode: there it would tell how close the answer is (an oracle, digit by digit).
+    Only in the self-study mode: elsewhere it would tell how close the answer is (an oracle, digit by digit).
     """
-    if feedback_mode() == "graded":
+    if feedback_mode() != "self-study" or scoring_now():
         return None
     given = np.concatenate([angles, centre])
     right = np.concatenate([np.degrees(ref[:3]), ref[3:]])

@@ -30,6 +30,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     count_feedback,
+    fixed_tolerance,
     grade_number,
     item_feedback,
     missing,
@@ -349,6 +350,7 @@ def _tolerance_texts(tol: Mapping) -> dict[str, str]:
     }
 
 
+@fixed_tolerance
 def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] | None = None) -> ItemizedReport:
     """Self-check of the steps of notebook 08's space resection exercise (photo "2", the similarity start).
 
@@ -397,4 +399,4 @@ def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] 
         ctx["status"][key] = entry.status
         items.append(entry)
     items.append(_iterations_item(answers.get("iterations"), r.iterations))
-    return ItemizedReport(title, items, _LABELS, unknown=unknown_keys(answers, keys))
+    return ItemizedReport(title, items, _LABELS, unknown=unknown_keys(answers, keys), guessable=("iterations",))

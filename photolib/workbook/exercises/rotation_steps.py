@@ -27,7 +27,16 @@ import numpy as np
 from photolib import R1, R2, R3, Photo, collinearity, rotation_matrix
 
 from ..datasets import load_lecture5
-from .feedback import ItemizedReport, PointFeedback, answer_dict, as_vector, item_feedback, missing, unknown_keys
+from .feedback import (
+    ItemizedReport,
+    PointFeedback,
+    answer_dict,
+    as_vector,
+    fixed_tolerance,
+    item_feedback,
+    missing,
+    unknown_keys,
+)
 from .mistakes import RADIANS_HINT
 
 __all__ = ["ROTATION_EXERCISE", "ROTATION_STEPS_TOLERANCE", "ROTATION_HINTS", "check_rotation_steps"]
@@ -257,6 +266,7 @@ def _grade_xy(s: _Steps, photo: Photo, other: Photo, ground: np.ndarray, m_varia
     s.grade("xy", _xy_variants(photo, other, ground, m_variants, s.tol["xy"]), follows)
 
 
+@fixed_tolerance
 def check_rotation_steps(answers: dict | None, tolerance: Mapping[str, float] | None = None) -> ItemizedReport:
     """Self-check of notebook 01's exercise: M of photo 1 from omega, phi, kappa, and one ground point into it.
 
