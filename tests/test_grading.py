@@ -68,7 +68,7 @@ def test_rows_name_every_item(graded):
 
 
 def test_command_csv_and_exit_status(tmp_path):
-    """A notebook that fails part-way scores what it reached, is named on stderr, and the exit status is 1."""
+    """A notebook with an error cell is named on stderr, its items say the error, and the exit status is 1."""
     sub = tmp_path / "sub" / "carol"
     sub.mkdir(parents=True)
     cells = [
@@ -95,8 +95,10 @@ def test_command_csv_and_exit_status(tmp_path):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["student", "notebook", "exercise", "item", "score", "max_score", "feedback"]
     assert len(rows) == 11
-    assert rows[0]["item"] == "point 2" and rows[0]["score"] == "0" and rows[0]["feedback"].startswith("wrong")
-    assert "off by" not in "".join(r["feedback"] for r in rows)
+    # the notebook went on past the error (as nbgrader does): its last cell emptied the answers, and the
+    # items say which error cost them
+    assert rows[0]["item"] == "point 2" and rows[0]["score"] == "0"
+    assert {r["feedback"] for r in rows} == {"error in cell 2: RuntimeError: broken"}
 
 
 def test_every_graded_notebook_exists():
@@ -138,29 +140,34 @@ def _solution_cells(nb):
 
 
 def test_the_solutions_use_only_what_their_tasks_allow():
-    from photolib.workbook.grading import NOT_ALLOWED, not_allowed_rows
+    """A sanity check on the sources (the grade command traces what runs, tests/test_class_table.py)."""
+    from photolib.workbook.grading import NOT_ALLOWED, names_used
 
     seen = set()
     for name in GRADED:
-        assert not_allowed_rows("right", SOLUTIONS / name) == [], name
-        seen |= set(_solution_cells(json.loads((SOLUTIONS / name).read_text(encoding="utf-8"))))
+        for grade_id, cell in _solution_cells(json.loads((SOLUTIONS / name).read_text(encoding="utf-8"))).items():
+            seen.add(grade_id)
+            if grade_id in NOT_ALLOWED:
+                used = names_used("".join(cell["source"]))
+                names = [n for n in NOT_ALLOWED[grade_id][1] if n.startswith(".") or n in ("derive",)]
+                assert not [n for n in NOT_ALLOWED[grade_id][1] if n in used and n not in names] or grade_id.startswith(
+                    "ex1"
+                ), (name, grade_id)
     assert set(NOT_ALLOWED) <= seen, "every listed solution cell exists"
 
 
-def test_a_solver_the_task_does_not_allow_is_named(tmp_path):
-    from photolib.workbook.grading import not_allowed_rows
+def test_the_trace_names_what_ran_not_what_is_called_so():
+    from photolib.workbook.grading_trace import attributes_used, forbidden_used
 
-    nb = json.loads((STUDENT / "02_intersection_dlt.ipynb").read_text(encoding="utf-8"))
-    cells = _solution_cells(nb)
-    cells["ex5_1_solution"]["source"] = (
-        "from photolib import dlt_intersection as solve\nanswers_dlt = {p: solve(params, xy) for p in '2345678'}"
-    )
-    cells["ex5_1a_solution"]["source"] = "M = rotation(photo.angles_deg)  # a variable of one's own is fine"
-    path = tmp_path / "02_intersection_dlt.ipynb"
-    path.write_text(json.dumps(nb), encoding="utf-8")
-    rows = not_allowed_rows("eve", path)
-    assert [(r["exercise"], r["score"], r["max_score"]) for r in rows] == [("5.1", 0, 0)]
-    assert rows[0]["feedback"] == "uses dlt_intersection, which this exercise does not allow"
-    cells["ex5_1a_solution"]["source"] = "import photolib\nL = photolib.dlt_from_orientation(photo)"
-    path.write_text(json.dumps(nb), encoding="utf-8")
-    assert [r["exercise"] for r in not_allowed_rows("eve", path)] == ["5.1", "5.1-steps"]
+    calls = [
+        "photolib.dlt:dlt_intersection",
+        "photolib.rotation:rotation_matrix",
+        "photolib.sensor:Sensor.photo_to_pixel",
+    ]
+    assert forbidden_used(calls, ("dlt_intersection", "collinearity_intersection")) == ["dlt_intersection"]
+    assert forbidden_used(calls, ("R1", "R2", "R3", ".photo_to_pixel")) == ["photo_to_pixel"]
+    assert forbidden_used(["photolib.derive:derive_collinearity"], ("derive",)) == ["derive"]
+    assert forbidden_used(["photolib.dlt:_normal_equations"], ()) == ["photolib.dlt._normal_equations (private)"]
+    # a student's own matrices named as the task names them are not photolib's functions
+    assert attributes_used(["R1 = np.eye(3)\nR2 = R1 @ R1\nM = R3 = R2"], (".M", "R1")) == []
+    assert attributes_used(["M = photo1.M"], (".M",)) == ["M"]

@@ -4,17 +4,23 @@
 (``DIR/alice/02_intersection_dlt.ipynb``, ...). Each notebook is executed in a fresh kernel
 (every cell with a time limit, in the notebook's folder). Then the grader reads the student's answer
 variables (``answers_dlt``, ...) from the kernel's namespace as plain data (JSON: numbers, lists,
-dicts; anything else counts as no answer) and evaluates them in its own process with the pristine
-checks of :mod:`photolib.workbook.exercises`, in the "graded" feedback mode (right / wrong / which
-step, never how far off). The notebook's own check cells play no part: a student who edits or
-deletes them, or defines a fake check function, gains nothing. A notebook that fails to run (an
-error outside the exercise cells, a time-out: the kernel is interrupted) scores what it reached;
-its items that scored 0 say where it stopped.
+dicts; anything else counts as no answer) right after each check cell -- where nbgrader scores them
+-- and evaluates them in its own process with the pristine checks of
+:mod:`photolib.workbook.exercises`, as graders score (:func:`~photolib.workbook.exercises.feedback.scoring`:
+right / wrong / the hint, never how far off), with the exercise data of the student (the submission
+folder's name, also ``PHOTOLIB_STUDENT`` in the kernel). The notebook's own check cells play no part:
+a student who edits or deletes them, or defines a fake check function, gains nothing.
+
+Errors are treated as nbgrader treats them: the notebook runs past a cell that raises, and the
+error costs the exercises that depend on it (their items that scored 0 say ``error in cell N: ...``),
+not the rest of the notebook. A time-out interrupts the cell and stops the notebook there; it scores
+what it reached.
 
 One CSV row per checked item: ``student,notebook,exercise,item,score,max_score,feedback``. In addition,
-an exercise whose solution cell calls a function its task does not allow (:data:`NOT_ALLOWED`, e.g.
-``dlt_intersection`` in exercise 5.1) gets a row "functions used" worth 0 of 0 that names it: the
-scores stay as the checks give them, and the instructor decides.
+an exercise whose cells ran a function its task does not allow (:data:`NOT_ALLOWED`, e.g.
+``dlt_intersection`` in exercise 5.1), found by a runtime trace of the student's cells
+(:mod:`~photolib.workbook.grading_trace`), gets a row "functions used" worth 0 of 0 that names it:
+the scores stay as the checks give them, and the instructor decides.
 
 The command keeps the promises of the command line (:mod:`photolib.cli`), with the same
 :mod:`photolib.outputs` and :mod:`photolib.interrupts`:
@@ -58,7 +64,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TextIO
 
 from photolib._checks import positive_number
 from photolib.errors import InputError, PhotolibError
@@ -83,6 +89,7 @@ from .exercises import (
     check_rotation_steps,
 )
 from .exercises.feedback import ExerciseReport, scoring
+from .exercises.students import grading_student
 from .grading_files import (
     Listing,
     NotebookReadError,
@@ -96,7 +103,8 @@ from .grading_files import (
     one_line,
     read_notebook,
 )
-from .grading_kernel import collect_answers
+from .grading_kernel import NotRun, Plan, Run, collect_answers, run_submission
+from .grading_rules import NOT_ALLOWED, error_note, functions_rows, grading_plan
 
 __all__ = [
     "GRADED",
@@ -107,7 +115,7 @@ __all__ = [
     "EXIT_UNUSABLE",
     "Graded",
     "names_used",
-    "not_allowed_rows",
+    "functions_rows",
     "zero_rows",
     "collect_answers",
     "grade_notebook",
@@ -152,73 +160,6 @@ GRADED: dict[str, tuple[tuple[str, str, Callable[[object], ExerciseReport]], ...
     "09_real_photos.ipynb": (("real-photos", "answers", check_exercise_real_photos),),
 }
 
-#: Per solution cell (nbgrader grade_id): the exercise and the names its task does not allow. A name
-#: with a leading dot is an attribute only (``photo1.M``: a student's own variable ``M`` is fine).
-NOT_ALLOWED: dict[str, tuple[str, tuple[str, ...]]] = {
-    "ex1_rotation_solution": (
-        "rotation-steps",
-        ("rotation_matrix", "R1", "R2", "R3", ".M", ".R", "derive", "collinearity", "ground_jacobian"),
-    ),
-    "ex5_1_solution": ("5.1", ("dlt_intersection", "collinearity_intersection")),
-    "ex5_1a_solution": (
-        "5.1-steps",
-        ("dlt_from_orientation", "dlt_design_matrix", "dlt_intersection", "collinearity_intersection"),
-    ),
-    "ex5_2_solution": ("5.2", ("collinearity_intersection", "dlt_intersection")),
-    "ex5_2a_solution": (
-        "5.2-steps",
-        (
-            "parallax_initial_values",
-            "inverse_collinearity",
-            "collinearity",
-            "collinearity_intersection",
-            "ground_jacobian",
-            "dlt_intersection",
-        ),
-    ),
-    "ex_multiphoto_solution": (
-        "multiphoto",
-        (
-            "collinearity_intersection",
-            "error_ellipsoid",
-            "prior_covariance",
-            "minimal_detectable_blunder",
-            "data_snooping",
-            "ransac_resection",
-        ),
-    ),
-    "monoplot_steps_solution": (
-        "monoplot-steps",
-        ("monoplot_lecture", "monoplot", "monoplot_robust", "inverse_collinearity"),
-    ),
-    "monoplot_solution": ("monoplot", ("monoplot_lecture", "monoplot", "monoplot_robust", "inverse_collinearity")),
-    "image_rectification_solution": (
-        "image-rectification",
-        (
-            "rectification_homography",
-            "rectify_image_space",
-            ".photo_to_pixel",
-            ".pixel_to_photo",
-            "resample",
-            "keys_weights",
-        ),
-    ),
-    "ortho_cell_solution": ("ortho-cell", ("orthophoto",)),
-    "resection_solution": (
-        "resection-steps",
-        (
-            "space_resection",
-            "similarity_initial_values",
-            "dlt_initial_values",
-            "dlt_resection",
-            "data_snooping",
-            "ransac_resection",
-            ".pixel_to_photo",
-        ),
-    ),
-    "real_photos_solution": ("real-photos", (".pixel_to_photo",)),
-}
-
 
 def names_used(source: str) -> set[str]:
     """The names a cell's code uses: plain names (``f``, imported ``from x import f``) and attributes (``.f``).
@@ -244,43 +185,6 @@ def names_used(source: str) -> set[str]:
         elif isinstance(node, ast.alias):
             used.add(node.name.split(".")[-1])
     return used
-
-
-def _grade_id(cell: Any) -> str | None:
-    nbgrader = cell.get("metadata", {}).get("nbgrader", {})
-    grade_id = nbgrader.get("grade_id") if isinstance(nbgrader, dict) else None
-    return grade_id if isinstance(grade_id, str) else None
-
-
-def not_allowed_rows(student: str, path: Path, nb: Any = None) -> list[dict]:
-    """A row (score 0 of 0) for each exercise whose solution cell uses a name its task does not allow.
-
-    The check of the answers is not changed by it: the row tells the instructor, who decides.
-    ``nb`` is the notebook already read (:func:`~photolib.workbook.grading_files.read_notebook`), else it is read from ``path``.
-    """
-    nb = read_notebook(path) if nb is None else nb
-    rows = []
-    for cell in nb.cells:
-        grade_id = _grade_id(cell)
-        if cell.cell_type != "code" or grade_id not in NOT_ALLOWED:
-            continue
-        exercise, names = NOT_ALLOWED[grade_id]
-        used = names_used(cell.source)
-        found = [n for n in names if n in used or ("." + n) in used and not n.startswith(".")]
-        if found:
-            shown = ", ".join(n.lstrip(".") for n in found)
-            rows.append(
-                dict(
-                    student=student,
-                    notebook=path.name,
-                    exercise=exercise,
-                    item="functions used",
-                    score=0,
-                    max_score=0,
-                    feedback=f"uses {shown}, which this exercise does not allow",
-                )
-            )
-    return rows
 
 
 #: The CSV columns.
@@ -328,23 +232,32 @@ def zero_rows(student: str, notebook: str, reason: str) -> list[dict]:
     return rows
 
 
-def _checked_rows(student: str, notebook: str, answers: dict, stopped: str) -> tuple[list[dict], list[str]]:
-    """The rows of the checked answers (those that scored 0 say where the notebook ``stopped``), and the
-    exercises whose check failed on the answer (scored 0 with the reason)."""
+def _checked_rows(student: str, notebook: str, run: Run, plan: Plan) -> tuple[list[dict], list[str]]:
+    """The rows of the checked answers, and the exercises whose check failed on the answer (scored 0 with the reason).
+
+    An item that scored 0 says what cost it: ``error in cell N: ...`` (a cell it depends on raised), or
+    where the notebook stopped (a time-out).
+    """
     rows, failed = [], []
-    with scoring():
+    stopped = run.problem if "time-out" in run.problem else ""
+    with scoring(), grading_student(student):
         for exercise, var, check in GRADED[notebook]:
             try:
-                report = check(answers.get(var))
+                report = check(run.answers.get(var))
             except Exception as e:  # an answer the check cannot take: this exercise alone is not graded
                 failed.append(f"the check of {exercise} failed ({describe(e)})")
                 rows += [
                     r for r in zero_rows(student, notebook, f"not graded: {failed[-1]}") if r["exercise"] == exercise
                 ]
                 continue
+            error = error_note(exercise, plan, run)
             for entry in report.points:
                 score = int(entry.status == "correct")
-                note = f"{entry.message}; the notebook stopped at {stopped}" if stopped and not score else entry.message
+                note = entry.message
+                if not score and error:
+                    note = error if entry.status == "missing" else f"{note}; {error}"
+                if not score and stopped:
+                    note = f"{note}; the notebook stopped at {stopped}"
                 rows.append(_row(student, notebook, exercise, report.label(entry), score, note))
     return rows, failed
 
@@ -352,29 +265,33 @@ def _checked_rows(student: str, notebook: str, answers: dict, stopped: str) -> t
 def grade_notebook(student: str, path: Path, timeout: float = 300) -> Graded:
     """Grade one student's notebook: one row per checked item of its exercises (:data:`GRADED`).
 
-    A notebook that cannot be read (:class:`~photolib.workbook.grading_files.NotebookReadError`:
-    refused before any kernel starts) or whose answers cannot be read (its kernel died) scores 0 on
-    every item, with ``not graded: NAME: why`` as feedback; so does a notebook the grader fails to
-    run for a reason of its own. A notebook that stops part-way scores what it reached.
+    The notebook runs past a cell that raises (as nbgrader runs it): the error costs the exercises
+    that depend on it, whose items say ``error in cell N: ...``. A notebook that cannot be read
+    (:class:`~photolib.workbook.grading_files.NotebookReadError`: refused before any kernel starts) or
+    whose answers cannot be read (its kernel died) scores 0 on every item, with ``not graded: NAME: why``
+    as feedback; so does a notebook the grader fails to run for a reason of its own. A notebook that
+    times out scores what it reached.
     """
     path = Path(path)
-    variables = [var for _, var, _ in GRADED[path.name]]
-    nb = None
+    variables = {exercise: var for exercise, var, _ in GRADED[path.name]}
     try:
         nb = read_notebook(path)
-        answers, ran, problem = collect_answers(path, variables, timeout, nb=nb)
+        plan = grading_plan(nb, path.name, variables)
+        run = run_submission(path, list(variables.values()), timeout, nb=nb, plan=plan, student=student)
     except NotebookReadError as e:
-        answers, ran, problem = None, False, str(e)
+        run, problem = None, str(e)
+    except NotRun as e:
+        run, problem = None, str(e)
     except Exception as e:  # this notebook alone is not graded; the class goes on
-        answers, ran, problem = None, False, f"the grader could not run it ({describe(e)})"
-    if answers is None:
+        run, problem = None, f"the grader could not run it ({describe(e)})"
+    if run is None:
         return Graded(zero_rows(student, path.name, f"not graded: {path.name}: {problem}"), False, problem, False)
-    rows, failed = _checked_rows(student, path.name, answers, problem)
+    rows, failed = _checked_rows(student, path.name, run, plan)
     with contextlib.suppress(Exception):
-        rows += not_allowed_rows(student, path, nb)
+        rows += functions_rows(student, path.name, nb, plan, run)
     if failed:
-        return Graded(rows, False, "; ".join(([problem] if problem else []) + failed), False)
-    return Graded(rows, ran, problem)
+        return Graded(rows, False, "; ".join(([run.problem] if run.problem else []) + failed), False)
+    return Graded(rows, run.ran, run.problem)
 
 
 def _grade_listed(
@@ -386,7 +303,14 @@ def _grade_listed(
         for name in (n for n in GRADED if n in expected):
             if name in listing.names:
                 g = grade_notebook(student, folder / name, timeout)
-                line = f"{student}/{name}: {'did not run to the end' if g.graded else 'not graded'}: {g.problem}"
+                how = (
+                    "not graded"
+                    if not g.graded
+                    else "did not run to the end"
+                    if "time-out" in g.problem
+                    else "had errors"
+                )
+                line = f"{student}/{name}: {how}: {g.problem}"
             else:
                 line, reason = missing_notebook(student, name, listing, list(GRADED))
                 g = Graded(zero_rows(student, name, reason), False, reason, False)

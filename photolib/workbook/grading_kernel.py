@@ -20,12 +20,13 @@ import os
 import signal
 import subprocess
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .grading_files import describe, one_line, read_notebook
 
-__all__ = ["collect_answers", "graded_env"]
+__all__ = ["NotRun", "Plan", "Run", "run_submission", "collect_answers", "graded_env"]
 
 
 _MARK = "@@photolib-answers@@"
@@ -68,13 +69,21 @@ _QUIET.addHandler(logging.NullHandler())
 _QUIET.propagate = False
 
 
-class _NotRun(Exception):
+class NotRun(Exception):
     """The answers of a notebook cannot be read (its kernel did not start or died): the message says why."""
 
 
-def graded_env() -> dict:
-    """The environment of a grading kernel: the process's, with ``PHOTOLIB_FEEDBACK=graded``."""
-    return dict(os.environ, PHOTOLIB_FEEDBACK="graded")
+def graded_env(student: str | None = None) -> dict:
+    """The environment of a grading kernel: the process's, with ``PHOTOLIB_FEEDBACK=course`` and the student's id.
+
+    ``PHOTOLIB_STUDENT`` is the submission folder's name (the exercises draw that student's data);
+    nbgrader's ``NBGRADER_EXECUTION`` is left out (this is not nbgrader's run).
+    """
+    env = {k: v for k, v in os.environ.items() if k not in ("NBGRADER_EXECUTION", "PHOTOLIB_STUDENT")}
+    env["PHOTOLIB_FEEDBACK"] = "course"
+    if student:
+        env["PHOTOLIB_STUDENT"] = student
+    return env
 
 
 def _is_probe(cell: Any) -> bool:
@@ -82,7 +91,7 @@ def _is_probe(cell: Any) -> bool:
 
 
 @contextlib.contextmanager
-def _running_kernel(nb: Any, folder: Path, timeout: float) -> Iterator[Any]:
+def _running_kernel(nb: Any, folder: Path, timeout: float, student: str | None = None) -> Iterator[Any]:
     """An nbclient client of ``nb`` with a fresh kernel started in ``folder``; the kernel is killed on leaving."""
     from nbclient import NotebookClient
 
@@ -101,10 +110,10 @@ def _running_kernel(nb: Any, folder: Path, timeout: float) -> Iterator[Any]:
     try:
         try:
             quiet = subprocess.DEVNULL  # the kernel's own streams (a student's os.system) are not the grader's
-            client.start_new_kernel(env=graded_env(), stdin=quiet, stdout=quiet, stderr=quiet)
+            client.start_new_kernel(env=graded_env(student), stdin=quiet, stdout=quiet, stderr=quiet)
             client.start_new_kernel_client()
         except Exception as e:
-            raise _NotRun(f"the kernel did not start ({describe(e)})") from None
+            raise NotRun(f"the kernel did not start ({describe(e)})") from None
         yield client
     finally:
         _stop_kernel(km, client)
@@ -172,66 +181,193 @@ def _cancel_pending() -> None:
             loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
 
 
-def _run_cells(client: Any, nb: Any) -> tuple[bool, str]:
-    """Run the code cells in order until one fails: (whether all ran, why not)."""
-    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
-
-    for i, cell in enumerate(nb.cells):
-        if cell.cell_type != "code":
-            continue
-        try:
-            client.execute_cell(cell, i)
-        except CellExecutionError as e:
-            if e.ename == _TIMED_OUT:
-                return False, f"cell {i}: time-out ({e.evalue})"
-            return False, f"cell {i}: " + one_line(f"{e.ename}: {e.evalue}" if e.evalue else e.ename)
-        except CellTimeoutError:
-            return False, f"cell {i}: time-out"
-        except DeadKernelError:
-            raise _NotRun(f"the kernel died in cell {i}") from None
-    return True, ""
+def _cell_error(cell: Any) -> str | None:
+    """The error a cell's outputs show (also of a cell tagged raises-exception, which nbclient lets pass)."""
+    for out in cell.get("outputs", []):
+        if out.get("output_type") == "error":
+            ename, evalue = out.get("ename", "Error"), out.get("evalue", "")
+            return one_line(f"{ename}: {evalue}" if evalue else ename)
+    return None
 
 
-def _read_answers(client: Any, nb: Any, names: Sequence[str]) -> dict:
-    """Run the probe cell: the answer variables as plain data (a dict; empty when the probe printed none)."""
+def _probe(client: Any, nb: Any, code: str) -> str:
+    """Run a probe cell (added to the notebook for the time it runs): what it printed, or "" when it failed."""
     import nbformat
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
-    code = _COLLECT.replace("MARK", repr(_MARK)).replace("NAMES", repr(list(names)))
     probe = nbformat.v4.new_code_cell(code, metadata={"photolib": "probe"})
     nb.cells.append(probe)
     try:
         client.execute_cell(probe, len(nb.cells) - 1)
     except DeadKernelError:
-        raise _NotRun("the kernel died while its answers were read") from None
+        raise NotRun("the kernel died while its answers were read") from None
     except (CellExecutionError, CellTimeoutError) as e:
         busy = isinstance(e, CellTimeoutError) or getattr(e, "ename", "") == _TIMED_OUT
-        raise _NotRun(
-            "the kernel was still busy: its answers could not be read" if busy else "its answers could not be read"
-        ) from None
-    text = "".join(o.get("text", "") for o in probe.outputs if o.get("output_type") == "stream")
+        if busy:
+            raise NotRun("the kernel was still busy: its answers could not be read") from None
+        return ""
+    finally:
+        nb.cells.pop()
+    return "".join(o.get("text", "") for o in probe.outputs if o.get("output_type") == "stream")
+
+
+def _marked(text: str) -> object:
     found = [line[len(_MARK) :] for line in text.splitlines() if line.startswith(_MARK)]
     try:
-        answers = json.loads(found[-1]) if found else {}
+        return json.loads(found[-1]) if found else None
     except (ValueError, RecursionError):
-        answers = {}
+        return None
+
+
+_BEGIN = "import photolib.workbook.grading_trace as _pt\n_pt.begin({exercise!r}, {cell})\ndel _pt"
+_END = "import photolib.workbook.grading_trace as _pt\n_pt.end()\ndel _pt"
+_RECORD = "import photolib.workbook.grading_trace as _pt\nimport builtins as _b\nimport json as _j\n"
+_RECORD += "_b.print({mark!r} + _j.dumps(_pt.record()))\ndel _pt, _b, _j"
+
+
+@dataclass
+class Plan:
+    """What the grader does around the cells: traces the student's, reads the answers after each check cell.
+
+    Attributes
+    ----------
+    student : dict of int -> str
+        The student's cells (index) and the exercise each belongs to (traced, :mod:`~photolib.workbook.grading_trace`).
+    checks : dict of int -> list of str
+        Each check cell (index) and the answer variables read right after it (as nbgrader scores it there).
+    exercises : dict of int -> str
+        Each check cell (index) and its exercise.
+    """
+
+    student: dict[int, str] = field(default_factory=dict)
+    checks: dict[int, list[str]] = field(default_factory=dict)
+    exercises: dict[int, str] = field(default_factory=dict)
+
+
+@dataclass
+class Run:
+    """What running a submitted notebook gave.
+
+    Attributes
+    ----------
+    answers : dict
+        Each answer variable -> its value as plain data (None when undefined or not plain data).
+    ran : bool
+        Whether every cell ran without an error or a time-out.
+    problem : str
+        The first error (``"cell 3: RuntimeError: broken"``) or the time-out, else "".
+    errors : dict of int -> str
+        Every cell that raised (the notebook goes on past an error, as nbgrader does; not past a time-out).
+    trace : dict
+        The trace of the student's cells: exercise -> ``{"calls": [...], "off": [cell, ...]}``.
+    """
+
+    answers: dict
+    ran: bool
+    problem: str = ""
+    errors: dict[int, str] = field(default_factory=dict)
+    trace: dict = field(default_factory=dict)
+
+
+def _run_cells(client: Any, nb: Any, plan: Plan, names: Sequence[str]) -> Run:
+    """Run the code cells in order, past errors (not past a time-out), with the plan's probes around them."""
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+
+    run = Run({}, True)
+    cells = list(enumerate(nb.cells))
+    for i, cell in cells:
+        if cell.cell_type != "code":
+            continue
+        traced = i in plan.student
+        if traced:
+            _probe(client, nb, _BEGIN.format(exercise=plan.student[i], cell=i))
+        try:
+            client.execute_cell(cell, i)
+        except CellExecutionError as e:
+            if e.ename == _TIMED_OUT:
+                run.ran, run.problem = False, f"cell {i}: time-out ({e.evalue})"
+                return run
+        except CellTimeoutError:
+            run.ran, run.problem = False, f"cell {i}: time-out"
+            return run
+        except DeadKernelError:
+            raise NotRun(f"the kernel died in cell {i}") from None
+        if traced:
+            _probe(client, nb, _END)
+        error = _cell_error(cell)
+        if error is not None and error != "NotImplementedError":  # an exercise not done yet is not an error
+            run.errors[i] = error
+            run.ran = False
+            run.problem = run.problem or f"cell {i}: {error}"
+        if i in plan.checks:
+            run.answers.update(_read_answers(client, nb, plan.checks[i]))
+    return run
+
+
+def _read_answers(client: Any, nb: Any, names: Sequence[str]) -> dict:
+    """Run the probe cell: the answer variables as plain data (a dict; empty when the probe printed none)."""
+    code = _COLLECT.replace("MARK", repr(_MARK)).replace("NAMES", repr(list(names)))
+    text = _probe(client, nb, code)
+    if not text and names:
+        raise NotRun("its answers could not be read")
+    answers = _marked(text)
     return answers if isinstance(answers, dict) else {}
 
 
-def collect_answers(path: Path, names: Sequence[str], timeout: float, nb: Any = None) -> tuple[dict | None, bool, str]:
-    """Execute the notebook in a fresh kernel and read the answer variables it left.
+def run_submission(
+    path: Path,
+    names: Sequence[str],
+    timeout: float,
+    nb: Any = None,
+    plan: Plan | None = None,
+    student: str | None = None,
+) -> Run:
+    """Execute the notebook in a fresh kernel: its cells (past errors), the plan's probes, then its answer variables.
 
     Parameters
     ----------
     path : Path
         The notebook; it runs in its folder.
     names : sequence of str
-        The answer variables to read.
+        The answer variables to read (after their check cells, as the ``plan`` says; the others at the end).
     timeout : float
         The time limit of each cell, s: a cell over it is interrupted and the notebook stops there
         (the answers reached are still read).
     nb : nbformat.NotebookNode, optional
         The notebook already read (:func:`~photolib.workbook.grading_files.read_notebook`).
+    plan : Plan, optional
+        Which cells to trace and after which cells to read which answers (default: none; all at the end).
+    student : str, optional
+        The student's id, for the kernel (``PHOTOLIB_STUDENT``: whose exercise data).
+
+    Returns
+    -------
+    Run
+
+    Raises
+    ------
+    NotebookReadError
+        The notebook cannot be read; no kernel is started for it.
+    NotRun
+        No answers could be read (the kernel did not start, died, or stayed busy).
+    """
+    nb = read_notebook(path) if nb is None else nb
+    plan = plan or Plan()
+    if not any(c.cell_type == "code" for c in nb.cells):
+        return Run({}, True)
+    with _running_kernel(nb, Path(path).parent, timeout, student) as client:
+        run = _run_cells(client, nb, plan, names)
+        late = [n for n in names if n not in run.answers]
+        if late:
+            run.answers.update(_read_answers(client, nb, late))
+        if plan.student:
+            trace = _marked(_probe(client, nb, _RECORD.format(mark=_MARK)))
+            run.trace = trace if isinstance(trace, dict) else {}
+    return run
+
+
+def collect_answers(path: Path, names: Sequence[str], timeout: float, nb: Any = None) -> tuple[dict | None, bool, str]:
+    """Execute the notebook in a fresh kernel and read the answer variables it left (:func:`run_submission`).
 
     Returns
     -------
@@ -239,7 +375,7 @@ def collect_answers(path: Path, names: Sequence[str], timeout: float, nb: Any = 
         Each name -> its value as plain data (None if it is not defined or not plain data); None
         itself when no answers could be read (the kernel did not start, died, or stayed busy).
     ran : bool
-        Whether every cell ran.
+        Whether every cell ran without an error.
     problem : str
         Why not (``"cell 3: RuntimeError: broken"``, ``"the kernel died in cell 3"``), else ``""``.
 
@@ -248,14 +384,8 @@ def collect_answers(path: Path, names: Sequence[str], timeout: float, nb: Any = 
     NotebookReadError
         The notebook cannot be read; no kernel is started for it.
     """
-    nb = read_notebook(path) if nb is None else nb
-    if not any(c.cell_type == "code" for c in nb.cells):
-        return {}, True, ""
-    ran, problem = True, ""
     try:
-        with _running_kernel(nb, Path(path).parent, timeout) as client:
-            ran, problem = _run_cells(client, nb)
-            answers = _read_answers(client, nb, names)
-    except _NotRun as e:
-        return None, False, f"{problem}; then {e}" if problem else str(e)
-    return answers, ran, problem
+        run = run_submission(path, names, timeout, nb)
+    except NotRun as e:
+        return None, False, str(e)
+    return run.answers, run.ran, run.problem
