@@ -52,11 +52,59 @@ def test_nbgrader_release_is_the_student_copy(course, name):
     assert all(not c.get("outputs") for c in released["cells"] if c["cell_type"] == "code")
 
 
-def test_nbgrader_autograde_right_and_blank(course):
-    for student, source in (("alice", course / "source"), ("bob", course / "release")):
+#: A submission that patches the kernel: the check functions replaced by fakes that say "all correct" and
+#: give full marks, and every cell's result silenced (nbgrader gives full marks to a test cell that shows
+#: neither an error nor a result). Before the test cells scored in a fresh process this got 94/94.
+PATCHER = """
+import photolib.workbook.exercises as _ex
+
+class _AllCorrect:
+    def __repr__(self):
+        return "all correct"
+
+    def score(self, points):
+        return points
+
+def _fake(*args, **kwargs):
+    return _AllCorrect()
+
+for _name in ("check_exercise_5_1", "check_dlt_steps"):
+    setattr(_ex, _name, _fake)
+    globals()[_name] = _fake
+get_ipython().ast_node_interactivity = "none"
+answers_dlt, answers_dlt_steps = {}, {}
+"""
+
+
+def _patched(nb):
+    nb = json.loads(json.dumps(nb))
+    for cell in nb["cells"]:
+        if cell["metadata"].get("nbgrader", {}).get("grade_id") == "ex5_1_solution":
+            cell["source"] = PATCHER
+    return nb
+
+
+def _half_right(nb):
+    """5.1 right, 5.1a half right (the DLT parameters, not A and L), and every result silenced."""
+    nb = json.loads(json.dumps(nb))
+    for cell in nb["cells"]:
+        if cell["metadata"].get("nbgrader", {}).get("grade_id") == "ex5_1a_solution":
+            cell["source"] += '\nanswers_dlt_steps.update(A=0, L=0)\nget_ipython().ast_node_interactivity = "none"'
+    return nb
+
+
+def test_nbgrader_autograde_right_blank_and_patched(course):
+    released = json.loads((course / "release" / "ws" / AUTOGRADED).read_text(encoding="utf-8"))
+    source = json.loads((course / "source" / "ws" / AUTOGRADED).read_text(encoding="utf-8"))
+    for student, nb in (
+        ("alice", source),
+        ("bob", released),
+        ("mallory", _patched(released)),
+        ("carol", _half_right(source)),
+    ):
         folder = course / "submitted" / student / "ws"
         folder.mkdir(parents=True)
-        shutil.copy(source / "ws" / AUTOGRADED, folder / AUTOGRADED)
+        (folder / AUTOGRADED).write_text(json.dumps(nb), encoding="utf-8")
     _nbgrader(course, "autograde", "ws", "--force", "--notebook", AUTOGRADED.removesuffix(".ipynb"))
     _nbgrader(course, "export", "--to", str(course / "grades.csv"))
     with (course / "grades.csv").open(encoding="utf-8") as f:
@@ -71,3 +119,6 @@ def test_nbgrader_autograde_right_and_blank(course):
     assert full > 0
     assert float(rows["alice"]["raw_score"]) == full
     assert float(rows["bob"]["raw_score"]) == 0.0
+    assert float(rows["mallory"]["raw_score"]) == 0.0
+    # partial credit reaches nbgrader although the student silenced every result: 7 (5.1) + 2 of 4 (5.1a)
+    assert float(rows["carol"]["raw_score"]) == 9.0

@@ -13,8 +13,9 @@ cell cannot make the score vanish (``get_ipython().ast_node_interactivity = "non
 the cell **raises unless the fresh process says full marks**: a missing score costs the points
 instead of giving them. Under nbgrader's autograde the score is first published as the cell's result
 through the shell's display hook (whatever the interactivity), so partial credit still reaches nbgrader
-ahead of the error. Outside autograde nothing is published but the verdict the mode allows: the
-number in the self-study mode, "not yet full marks" in the course mode, and in the exam mode only
+ahead of the error; so it is in the self-study mode (the book shows it as ``score: 7.0 of 7``). In the
+course mode only "all answers right" or "not all answers are right yet" is said (a number would tell
+how many of the counts that the course mode keeps back are right), and in the exam mode only
 "recorded" (the cell always raises there: it says nothing of the score).
 
 What a student's kernel can still do, plainly: it runs the cell, so a student who replaces
@@ -117,8 +118,10 @@ def graded_score(exercise: str, answers: object, points: float) -> None:
     result = fresh_score(exercise, answers, points)
     score, full = float(result["score"]), math.isclose(float(result["score"]), float(points))
     mode = feedback_mode()
-    if os.environ.get("NBGRADER_EXECUTION") == "autograde":
+    autograde = os.environ.get("NBGRADER_EXECUTION") == "autograde"
+    if autograde:
         print(f"as graded (a fresh process, the pristine check):\n{result['feedback']}")
+    if autograde or mode == "self-study":
         _publish(score)
         if not full:
             raise NotFullMarks(f"{exercise}: {score:g} of {points:g} points")
@@ -126,9 +129,8 @@ def graded_score(exercise: str, answers: object, points: float) -> None:
     if mode == "exam":
         raise NotFullMarks(f"{exercise}: recorded (exam: scored when graded)")
     if not full:
-        verdict = f"{score:g} of {points:g} points" if mode == "self-study" else "not all answers are right yet"
-        raise NotFullMarks(f"{exercise}: {verdict}")
-    print(f"{exercise}: full marks ({points:g} points)")
+        raise NotFullMarks(f"{exercise}: not all answers are right yet")
+    print(f"{exercise}: all answers right")
 
 
 def check_main(argv: Sequence[str]) -> int:
