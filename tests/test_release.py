@@ -8,7 +8,9 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
+from test_exercise_variants import EXERCISES, honest_answers
 
 from photolib.errors import InputError
 from photolib.workbook.exercises.release import write_release
@@ -83,7 +85,6 @@ def test_release_holds_what_a_student_needs(release):
     assert "nbgrader" not in requirements and "pytest" not in requirements
 
 
-@pytest.mark.xfail(strict=True, reason="notebook 07's lesson computes the cell's Z as the solution does")
 def test_release_holds_no_solution_line(release):
     _, texts = release
     found = []
@@ -93,16 +94,38 @@ def test_release_holds_no_solution_line(release):
     assert not found, found[:5]
 
 
-@pytest.mark.xfail(strict=True, reason="01 and 5.1a repeat the lecture's worked example until they draw own data")
 def test_release_holds_no_printed_answer(release):
+    """The numbers the solution notebooks print; those of the exercises with own data are the lecture's (the
+    worked example may show them), so for those the release's student's own answers are searched below."""
     _, texts = release
     found = []
     for path in SOLUTIONS:
+        if path.name in EXERCISES:
+            continue
         for n in _printed_numbers(json.loads(path.read_text(encoding="utf-8"))):
             # a DEM grid (.asc) holds some 10^5 heights of 3 decimals: any such number is in it by chance
             found += [
                 (path.name, n, where) for where, text in texts.items() if n in text and not where.endswith(".asc")
             ]
+    assert not found, found[:5]
+
+
+def _numbers(value):
+    for v in np.ravel(np.asarray(value, dtype=float)):
+        for d in (3, 4, 6):
+            text = f"{v:.{d}f}"
+            if len(text.replace("-", "").replace(".", "").strip("0")) >= 6:
+                yield text
+
+
+def test_release_holds_no_answer_of_its_student(release):
+    _, texts = release
+    found = []
+    for name in EXERCISES:
+        for grade_id, answers in honest_answers(name, "s0042").items():
+            values = answers.values() if isinstance(answers, dict) else [answers]
+            numbers = {n for v in values for n in _numbers(v)}
+            found += [(grade_id, n, w) for n in numbers for w, t in texts.items() if n in t and not w.endswith(".asc")]
     assert not found, found[:5]
 
 

@@ -65,6 +65,7 @@ from .resection import (
 from .resection_steps import RESECTION_STEPS_TOLERANCE, check_resection_steps
 from .rotation_steps import ROTATION_EXERCISE, ROTATION_STEPS_TOLERANCE, check_rotation_steps
 from .students import StudentUnknown, register_student, student_id
+from .variants import exercise_points_xy, lecture5_exercise, lecture5_table, ortho_cell_exercise, rotation_exercise
 
 __all__ = [
     # reports
@@ -125,6 +126,12 @@ __all__ = [
     "StudentUnknown",
     "register_student",
     "student_id",
+    # each student's own exercise data (photolib.workbook.exercises.variants)
+    "lecture5_exercise",
+    "lecture5_table",
+    "exercise_points_xy",
+    "ortho_cell_exercise",
+    "rotation_exercise",
     # student copies (photolib.workbook.student_copies)
     "NOTEBOOK_DIR",
     "student_copy",

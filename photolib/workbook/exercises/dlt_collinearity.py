@@ -20,7 +20,6 @@ from photolib import Camera, DltParameters, Photo, PhotolibError, collinearity_i
 from photolib import dlt_intersection as _dlt
 from photolib.plausibility import collect_notes
 
-from ..datasets import load_lecture5
 from .feedback import (
     ExerciseReport,
     answer_dict,
@@ -35,6 +34,7 @@ from .feedback import (
     wrong_feedback,
 )
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, units_hint
+from .variants import lecture5_exercise
 
 __all__ = [
     "EXERCISE_POINTS",
@@ -184,7 +184,7 @@ def points_report(
     answers = answer_dict(answers, str_keys=True)
     if answers is None:
         return ExerciseReport(title, same_status(points, "invalid", "answers must be a dict {point id: (X, Y, Z)}"))
-    project = load_lecture5()
+    project = lecture5_exercise()
     photos = [project.photos["1"], project.photos["2"]]
     xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in points])
 
@@ -283,7 +283,7 @@ def check_dlt_vs_collinearity(differences: dict | None, tolerance: float = 0.001
     answers = answer_dict(differences, str_keys=True)
     if answers is None:
         return ExerciseReport(title, same_status(EXERCISE_POINTS, "invalid", "must be a dict {point id: (dX, dY, dZ)}"))
-    project = load_lecture5()
+    project = lecture5_exercise()
     photos = [project.photos["1"], project.photos["2"]]
     xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in EXERCISE_POINTS])
     col = collinearity_intersection(photos, xy, history=False).ground

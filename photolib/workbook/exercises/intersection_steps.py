@@ -33,7 +33,6 @@ from photolib import (
     rotation_matrix,
 )
 
-from ..datasets import load_lecture5
 from .dlt_collinearity import INTERSECTION_HINTS, INTERSECTION_MISTAKES, points_report
 from .feedback import (
     ItemizedReport,
@@ -48,6 +47,7 @@ from .feedback import (
     unknown_keys,
     wrong_feedback,
 )
+from .variants import lecture5_exercise
 
 __all__ = [
     "DLT_STEPS_TOLERANCE",
@@ -79,7 +79,7 @@ STEP_HINTS = dict(
     INTERSECTION_HINTS,
     rounded_dlt="these are the slide's rounded DLT parameters: compute L1..L11 from the orientation and keep "
     "full precision (the slide prints 4 decimals, which changes A in the 5th)",
-    other_photo="these are the other photo's DLT parameters (photo 1 is the left one, X0 = 1114 m)",
+    other_photo="these are the other photo's DLT parameters (photo 1 is the left one, the smaller X0)",
     L_sign="L is the known terms moved to the right-hand side: x - L4 and y - L8, not L4 - x",
     B_3d="B is the horizontal air base sqrt((X01 - X02)^2 + (Y01 - Y02)^2), without the Z difference",
     Z_sign="Z_A0 = (Z01 + Z02)/2 - B f / Px with Px = x' - x'' > 0 here: x' and x'' swapped, or the sign of f?",
@@ -156,7 +156,7 @@ def _variant(key: str, value: object, bound: float) -> list[Variant]:
 
 
 def _lecture5(point: str = "1") -> tuple[list, np.ndarray]:
-    project = load_lecture5()
+    project = lecture5_exercise()
     photos = [project.photos["1"], project.photos["2"]]
     return photos, np.array([[project.points[point]["1"], project.points[point]["2"]]])
 

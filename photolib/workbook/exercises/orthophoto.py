@@ -27,20 +27,14 @@ from .feedback import (
     wrong_feedback,
 )
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake
+from .variants import ORTHO_CELL_LECTURE, ortho_cell_exercise
 
 __all__ = ["ORTHO_CELL_EXERCISE", "check_exercise_ortho_cell"]
 
-#: Exercise of notebook 07: one cell of the 5 m orthophoto grid of photo 2 (cell centre of [0, 0] at
-#: (x_origin, y_origin), rows to the south), followed through the differential rectification.
-ORTHO_CELL_EXERCISE = {
-    "photo": "2",
-    "project": "scene.json",
-    "x_origin": 787.5,
-    "y_origin": 2032.5,
-    "cell_size": 5.0,
-    "shape": (403, 420),
-    "cell": (250, 150),
-}
+#: The lecture's exercise of notebook 07: one cell of the 5 m orthophoto grid of photo 2 (cell centre of
+#: [0, 0] at (x_origin, y_origin), rows to the south); each student's grid and cell are their own
+#: (:func:`~photolib.workbook.exercises.variants.ortho_cell_exercise`).
+ORTHO_CELL_EXERCISE = ORTHO_CELL_LECTURE
 
 _ORTHO_KEYS = ("X", "Y", "Z", "x", "y", "row", "col")
 _UNIT = {"X": "m", "Y": "m", "Z": "m", "x": "mm", "y": "mm", "row": "px", "col": "px"}
@@ -251,9 +245,9 @@ def check_exercise_ortho_cell(
 ) -> ItemizedReport:
     """Self-check of notebook 07's exercise: one orthophoto cell followed to the photo.
 
-    The task (:data:`ORTHO_CELL_EXERCISE`): on the 5 m orthophoto grid of photo "2" of
-    ``data/scene.json`` (centre of cell [0, 0] at (787.5, 2032.5) m, 403 x 420 cells), take the cell
-    (row 250, col 150) and give its centre X, Y (m), its terrain height Z from the scene's DEM
+    The task (the student's :func:`~photolib.workbook.exercises.variants.ortho_cell_exercise`, without an
+    id :data:`ORTHO_CELL_EXERCISE`): on the 5 m orthophoto grid of photo "2" of ``data/scene.json``
+    (centre of cell [0, 0] at (787.5, 2032.5) m, 403 x 420 cells), take the cell (row 250, col 150) and give its centre X, Y (m), its terrain height Z from the scene's DEM
     (bilinear, m), its photo coordinates x, y by the collinearity equations (mm) and its pixel
     position row, col in the photo (px, pixel centres at whole numbers, :mod:`photolib.sensor`).
 
@@ -290,7 +284,7 @@ def check_exercise_ortho_cell(
       row: not attempted
       col: not attempted
     """
-    spec = ORTHO_CELL_EXERCISE
+    spec = ortho_cell_exercise()
     r, c = spec["cell"]
     title = f"exercise: orthophoto cell ({r}, {c}) of photo {spec['photo']}"
     labels = {k: k for k in _ORTHO_KEYS}

@@ -26,7 +26,6 @@ import numpy as np
 
 from photolib import R1, R2, R3, Photo, collinearity, rotation_matrix
 
-from ..datasets import load_lecture5
 from .feedback import (
     ItemizedReport,
     PointFeedback,
@@ -38,6 +37,7 @@ from .feedback import (
     unknown_keys,
 )
 from .mistakes import RADIANS_HINT
+from .variants import lecture5_exercise, rotation_exercise
 
 __all__ = ["ROTATION_EXERCISE", "ROTATION_STEPS_TOLERANCE", "ROTATION_HINTS", "check_rotation_steps"]
 
@@ -300,9 +300,9 @@ def check_rotation_steps(answers: dict | None, tolerance: Mapping[str, float] | 
         return ItemizedReport(
             title, [item_feedback(k, "invalid", np.nan, "answers must be a dict") for k in _KEYS], _LABELS
         )
-    project = load_lecture5()
-    photo, other = project.photos[spec["photo"]], project.photos[spec["other_photo"]]
-    ground = np.array(spec["ground"], dtype=float)
+    photo, point = rotation_exercise()  # the student's own photo and point (the lecture's without an id)
+    other = lecture5_exercise().photos[spec["other_photo"]]
+    ground = np.array(point, dtype=float)
     refs = [make(a, "deg") for (make, _, _), a in zip(_ELEMENTARY.values(), photo.angles_deg)]
     references = dict(zip(_ELEMENTARY, refs))
     references["M"] = rotation_matrix(*photo.angles_deg, unit="deg")

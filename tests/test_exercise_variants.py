@@ -1,0 +1,160 @@
+"""Each student's own exercise data: the honest solution scores full marks on one's own data, another
+student's numbers typed in score at most 10 %, and two students' variants differ.
+
+The honest solution is the solution notebook's own code (its solution cells), run on each student's
+data in this process (no kernel): M and a point (notebook 01), exercises 5.1, 5.1a (02), 5.2, 5.2a,
+5.2b (03) and the orthophoto cell (07).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from photolib import (
+    collinearity,
+    collinearity_intersection,
+    dlt_design_matrix,
+    dlt_from_orientation,
+    dlt_intersection,
+    ground_jacobian,
+    parallax_initial_values,
+    rotation_matrix,
+)
+from photolib.report import fmt, show
+from photolib.workbook.exercises import (
+    EXERCISE_POINTS,
+    check_collinearity_steps,
+    check_dlt_steps,
+    check_dlt_vs_collinearity,
+    check_exercise_5_1,
+    check_exercise_5_2,
+    check_exercise_ortho_cell,
+    check_rotation_steps,
+    lecture5_exercise,
+    ortho_cell_exercise,
+    rotation_exercise,
+)
+from photolib.workbook.exercises.feedback import scoring
+from photolib.workbook.exercises.students import grading_student, student_id
+from photolib.workbook.student_copies import NOTEBOOK_DIR
+
+STUDENTS = ("s1001", "s1002", "s1003")
+
+#: Per notebook: the solution cells run, the answer variable of each exercise and its check.
+EXERCISES = {
+    "01_rotation_and_collinearity.ipynb": {"ex1_rotation_solution": ("answers_rotation", check_rotation_steps)},
+    "02_intersection_dlt.ipynb": {
+        "ex5_1_solution": ("answers_dlt", check_exercise_5_1),
+        "ex5_1a_solution": ("answers_dlt_steps", check_dlt_steps),
+    },
+    "03_intersection_collinearity.ipynb": {
+        "ex5_2_solution": ("answers_col", check_exercise_5_2),
+        "ex5_2a_solution": ("answers_col_steps", check_collinearity_steps),
+        "ex5_2b_solution": ("differences", check_dlt_vs_collinearity),
+    },
+    "07_orthophoto.ipynb": {"ortho_cell_solution": ("answers", check_exercise_ortho_cell)},
+}
+
+
+def _solution_sources(name):
+    nb = json.loads((NOTEBOOK_DIR / name).read_text(encoding="utf-8"))
+    return {
+        c["metadata"]["nbgrader"]["grade_id"]: "".join(c["source"])
+        for c in nb["cells"]
+        if c.get("metadata", {}).get("nbgrader", {}).get("solution") and c["cell_type"] == "code"
+    }
+
+
+def _namespace(name):
+    ns = dict(
+        np=np, fmt=fmt, show=show, EXERCISE_POINTS=EXERCISE_POINTS, collinearity=collinearity,
+        dlt_design_matrix=dlt_design_matrix, dlt_from_orientation=dlt_from_orientation,
+        dlt_intersection=dlt_intersection, collinearity_intersection=collinearity_intersection,
+        parallax_initial_values=parallax_initial_values, ground_jacobian=ground_jacobian,
+        rotation_matrix=rotation_matrix,
+    )  # fmt: skip
+    if name.startswith("07"):
+        from photolib import Georeference
+        from photolib.workbook.scene import scene_photo
+
+        photo2, sensor2, dem = scene_photo("2")
+        project = None
+        spec = ortho_cell_exercise()
+        grid2 = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
+        ns.update(spec=spec, grid2=grid2, dem=dem, photo2=photo2, sensor2=sensor2, project=project)
+    elif name.startswith("01"):
+        my_photo, my_point = rotation_exercise()
+        ns.update(my_photo=my_photo, my_point=my_point, camera=my_photo.camera)
+    else:
+        ns["exercise"] = lecture5_exercise()
+    return ns
+
+
+def honest_answers(name, student):
+    """The answers of the solution notebook's own code on ``student``'s data: {grade_id: answers}."""
+    with grading_student(student):
+        ns = _namespace(name)
+        out = {}
+        for grade_id, source in _solution_sources(name).items():
+            if grade_id in EXERCISES[name]:
+                exec(compile(source, grade_id, "exec"), ns)
+                out[grade_id] = ns[EXERCISES[name][grade_id][0]]
+    return out
+
+
+def _honest(name, student, capsys):
+    out = honest_answers(name, student)
+    capsys.readouterr()
+    return out
+
+
+def _score(name, grade_id, answers, student):
+    with grading_student(student), scoring():
+        return EXERCISES[name][grade_id][1](answers).score(1.0)
+
+
+@pytest.mark.parametrize("name", sorted(EXERCISES))
+def test_own_numbers_full_marks_others_at_most_a_tenth(name, capsys):
+    answers = {s: _honest(name, s, capsys) for s in STUDENTS}
+    for k, student in enumerate(STUDENTS):
+        other = STUDENTS[(k + 1) % len(STUDENTS)]
+        for grade_id in EXERCISES[name]:
+            assert _score(name, grade_id, answers[student][grade_id], student) == 1.0, (student, grade_id)
+            copied = _score(name, grade_id, answers[other][grade_id], student)
+            assert copied <= 0.1, (student, grade_id, "another student's numbers", copied)
+
+
+def test_two_students_variants_differ_and_no_id_is_the_lecture():
+    a, b, lecture = lecture5_exercise("s1001"), lecture5_exercise("s1002"), lecture5_exercise(None)
+    assert a.points["3"]["1"] != b.points["3"]["1"] and a.photos["2"].Z0 != b.photos["2"].Z0
+    assert lecture.points["1"]["1"] == (29.5181, 51.43756) and lecture.photos["2"].X0 == 1966.0
+    assert ortho_cell_exercise("s1001")["cell"] != ortho_cell_exercise("s1002")["cell"]
+    assert ortho_cell_exercise(None)["cell"] == (250, 150)
+
+
+def test_variant_answers_are_not_round_numbers():
+    with grading_student("s1001"):
+        project = lecture5_exercise()
+        photos = [project.photos["1"], project.photos["2"]]
+        xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in EXERCISE_POINTS])
+        ground = collinearity_intersection(photos, xy).ground
+    assert not np.any(np.isclose(ground, np.round(ground, -1), atol=1e-3))
+
+
+def test_the_student_id_comes_from_autograde_env_file(tmp_path, monkeypatch):
+    from photolib.workbook.exercises.students import StudentUnknown, register_student
+
+    monkeypatch.delenv("PHOTOLIB_STUDENT", raising=False)
+    monkeypatch.delenv("NBGRADER_EXECUTION", raising=False)
+    assert student_id(tmp_path) is None
+    register_student("s77", tmp_path)
+    assert student_id(tmp_path) == "s77"
+    monkeypatch.setenv("PHOTOLIB_STUDENT", "s88")
+    assert student_id(tmp_path) == "s88"
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    folder = tmp_path / "autograded" / "s99" / "ws"
+    folder.mkdir(parents=True)
+    assert student_id(folder) == "s99"  # under autograde the folder wins over the file and the variable
+    with pytest.raises(StudentUnknown, match="autograded"):
+        student_id(tmp_path)  # never the shared data under autograde
