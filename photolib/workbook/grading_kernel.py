@@ -236,7 +236,7 @@ class Plan:
     checks : dict of int -> list of str
         Each check cell (index) and the answer variables read right after it (as nbgrader scores it there).
     exercises : dict of int -> str
-        Each check cell (index) and its exercise.
+        Each check cell (index) and its exercise: not run (it plays no part), its answers read instead.
     """
 
     student: dict[int, str] = field(default_factory=dict)
@@ -270,13 +270,19 @@ class Run:
 
 
 def _run_cells(client: Any, nb: Any, plan: Plan, names: Sequence[str]) -> Run:
-    """Run the code cells in order, past errors (not past a time-out), with the plan's probes around them."""
+    """Run the code cells in order, past errors (not past a time-out), with the plan's probes around them.
+
+    The check cells are not run: in their place the answers they would check are read (as plain data).
+    """
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
     run = Run({}, True)
     cells = list(enumerate(nb.cells))
     for i, cell in cells:
         if cell.cell_type != "code":
+            continue
+        if i in plan.exercises:  # a check cell plays no part: its answers are read and checked here
+            run.answers.update(_read_answers(client, nb, plan.checks.get(i, [])))
             continue
         traced = i in plan.student
         if traced:
@@ -299,8 +305,6 @@ def _run_cells(client: Any, nb: Any, plan: Plan, names: Sequence[str]) -> Run:
             run.errors[i] = error
             run.ran = False
             run.problem = run.problem or f"cell {i}: {error}"
-        if i in plan.checks:
-            run.answers.update(_read_answers(client, nb, plan.checks[i]))
     return run
 
 

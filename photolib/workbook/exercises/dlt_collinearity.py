@@ -12,11 +12,21 @@ from the answers themselves.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from photolib import Camera, DltParameters, Photo, PhotolibError, collinearity_intersection, dlt_from_orientation
+from photolib import (
+    Camera,
+    DltParameters,
+    Photo,
+    PhotolibError,
+    collinearity_intersection,
+    dlt_design_matrix,
+    dlt_from_orientation,
+    parallax_initial_values,
+)
 from photolib import dlt_intersection as _dlt
 from photolib.plausibility import collect_notes
 
@@ -25,6 +35,7 @@ from .feedback import (
     answer_dict,
     as_vector,
     closest_hint,
+    coarse_decimals_hint,
     fixed_tolerance,
     grade_points,
     item_feedback,
@@ -45,6 +56,7 @@ __all__ = [
     "check_exercise_5_1",
     "check_exercise_5_2",
     "check_dlt_vs_collinearity",
+    "DLT_VS_COLLINEARITY_TOLERANCE",
 ]
 
 #: Points of lecture exercise 5 (part 1 by DLT, part 2 by collinearity).
@@ -68,6 +80,15 @@ INTERSECTION_HINTS = {
     "order": "the answers are in the wrong order: each point's answer belongs to another point id",
     "xy_swapped": "X and Y are swapped",
     "height": "X and Y are right but Z is not: check the height formula and the sign of f",
+    "not_converged": "X and Y are right but Z is not quite: iterate until the largest change is below 0.00001 m "
+    "(from the lecture's initial values), and keep 3 decimals",
+    "image_xy_swapped": "x and y of the image coordinates are swapped: each measurement is (x, y), x first",
+    "L_sign": "L is the known terms on the right-hand side, x - L4 and y - L8, not L4 - x: the point comes out "
+    "mirrored",
+    "initial": "these are the initial values (the parallax equation and inverse collinearity): iterate A X = L "
+    "from them until the largest change is below 0.00001 m",
+    "corrections": "this looks like a correction (a few metres or less), not the point: the lecture's system "
+    "gives the total coordinates, L = obs - F(X0) + A X0, and the point is the last estimate",
 }
 
 
@@ -115,6 +136,7 @@ INTERSECTION_MISTAKES: tuple[tuple[str, Mistake], ...] = (
     ("pp_missing", _with_camera(lambda c: (0.0, 0.0, c.f))),
     ("erratum", _erratum),
     ("rounded_dlt", _rounded_dlt),
+    ("image_xy_swapped", lambda photos, xy: (photos, xy[..., ::-1])),
 )
 
 
@@ -135,7 +157,17 @@ def _mistake_solutions(photos: list[Photo], xy: np.ndarray, solve: Callable) -> 
     with np.errstate(all="ignore"):
         steps = collinearity_intersection(photos, xy, errors="flag", history=True, check_behind=False).history
     variants.append((INTERSECTION_HINTS["one_iteration"], steps[0].estimate))
+    with contextlib.suppress(PhotolibError, ValueError):
+        variants.append((INTERSECTION_HINTS["initial"], parallax_initial_values(*photos, xy[:, 0], xy[:, 1]).ground))
+    with contextlib.suppress(PhotolibError, ValueError, np.linalg.LinAlgError):
+        variants.append((INTERSECTION_HINTS["L_sign"], _dlt_minus_L(photos, xy)))
     return variants
+
+
+def _dlt_minus_L(photos: list[Photo], xy: np.ndarray) -> np.ndarray:
+    """The DLT points solved with L4 - x, L8 - y (the right-hand side's sign wrong), (N, 3)."""
+    A, L = dlt_design_matrix([dlt_from_orientation(p) for p in photos], xy)
+    return np.array([np.linalg.lstsq(A[k], -L[k], rcond=None)[0] for k in range(len(xy))])
 
 
 def _intersection_hint(
@@ -149,8 +181,12 @@ def _intersection_hint(
         hint = INTERSECTION_HINTS["xy_swapped"]
     if hint is None and any(np.linalg.norm(a - r) <= tolerance for j, r in enumerate(reference) if j != k):
         hint = INTERSECTION_HINTS["order"]
+    if hint is None and np.linalg.norm(a) < 100 < np.linalg.norm(reference[k]):
+        hint = INTERSECTION_HINTS["corrections"]
     if hint is None and np.linalg.norm(a[:2] - reference[k, :2]) <= tolerance:
-        hint = INTERSECTION_HINTS["height"]
+        # a Z near the right one is a loop stopped early or rounded, not a wrong height formula
+        near = abs(a[2] - reference[k, 2]) < 1.0
+        hint = coarse_decimals_hint(a, 3) or INTERSECTION_HINTS["not_converged" if near else "height"]
     return hint
 
 
@@ -259,16 +295,60 @@ def check_exercise_5_2(answers: dict | None, tolerance: float = 0.01) -> Exercis
     return points_report(answers, "collinearity", tolerance=tolerance, title="exercise 5.2 (collinearity)")
 
 
+#: Tolerance of :func:`check_dlt_vs_collinearity`, micrometres: the table's 2 decimals (its rounding is half of it).
+DLT_VS_COLLINEARITY_TOLERANCE = 0.01
+
+_52B_HINTS = {
+    "sign": "DLT - collinearity, not collinearity - DLT",
+    "mm": "the differences are asked in micrometres (um), not mm: multiply by 1000",
+    "m": "the differences are asked in micrometres (um): the ground coordinates are in m, multiply by 1e6",
+    "tables": "these are differences of the 3-decimal tables (whole mm): the two methods differ by micrometres, "
+    "so subtract the full-precision results (answers_dlt, answers_col), not the printed ones",
+    "parallax_sign": "the y-parallax is v_y'' - v_y' (photo 2 minus photo 1), not v_y' - v_y''",
+    "parallax_unit": "the y-parallax is asked in micrometres: the residuals are in mm, multiply by 1000",
+    "parallax_x": "that is the x-parallax of the residuals: the y-parallax is v_y'' - v_y' (residuals[..., 1])",
+}
+
+
+def _52b_hint(a: np.ndarray, ref: np.ndarray, col_res: np.ndarray, tol: float) -> str | None:
+    """The hint for a wrong (dX, dY, dZ, py) of one point (µm), or None."""
+    d, p = a[:3], a[3]
+    right_d, right_p = np.linalg.norm(d - ref[:3]) <= tol, abs(p - ref[3]) <= tol
+    if right_d and not right_p:
+        for key, v in (("parallax_sign", -ref[3]), ("parallax_unit", ref[3] / 1000)):
+            if abs(p - v) <= tol and abs(v - ref[3]) > tol:
+                return _52B_HINTS[key]
+        if abs(p - (col_res[1, 0] - col_res[0, 0]) * 1000) <= tol:
+            return _52B_HINTS["parallax_x"]
+        return None
+    if np.allclose(d / 1000, np.round(d / 1000), atol=1e-6) and np.linalg.norm(d - ref[:3]) <= 1500:
+        return _52B_HINTS["tables"]  # whole mm: the differences of the tables' 3 decimals (m)
+    for key, scale in (("sign", -1.0), ("mm", 1e-3), ("m", 1e-6)):
+        if np.linalg.norm(d - scale * ref[:3]) <= max(tol, 1e-3 * np.linalg.norm(ref[:3])):
+            return _52B_HINTS[key]
+    return None
+
+
 @fixed_tolerance
-def check_dlt_vs_collinearity(differences: dict | None, tolerance: float = 0.001) -> ExerciseReport:
-    """Self-check of notebook 03's exercise 5.2b: the differences DLT - collinearity of points 2-8, in mm.
+def check_dlt_vs_collinearity(
+    differences: dict | None, tolerance: float = DLT_VS_COLLINEARITY_TOLERANCE
+) -> ExerciseReport:
+    """Self-check of notebook 03's exercise 5.2b: DLT - collinearity and the y-parallax of points 2-8, micrometres.
+
+    The two methods differ by micrometres (from some 0.07 um to 10 um on the lecture's data, tens to
+    hundreds on a student's), so the differences are asked in µm, to 2 decimals: each of the four numbers
+    within :data:`DLT_VS_COLLINEARITY_TOLERANCE` (0.01 µm), which is what the full-precision results give
+    (the student's own programs of 5.1 and 5.2 agree with photolib's to 1e-5 µm). Hints: the sign
+    (collinearity - DLT), mm or m in place of µm, the differences of the 3-decimal tables, the
+    y-parallax's sign, unit or axis.
 
     Parameters
     ----------
-    differences : dict of point id -> (dX, dY, dZ)
-        DLT minus collinearity, mm.
+    differences : dict of point id -> (dX, dY, dZ, py)
+        DLT minus collinearity in X, Y, Z, and the y-parallax ``v_y'' - v_y'`` left by the collinearity
+        adjustment, all in µm.
     tolerance : float
-        Largest distance (mm) counted as correct (default 0.001 mm).
+        Largest error of each number counted as correct, µm (self-study only; default 0.01 µm).
 
     Returns
     -------
@@ -279,37 +359,32 @@ def check_dlt_vs_collinearity(differences: dict | None, tolerance: float = 0.001
     >>> check_dlt_vs_collinearity({}).attempted
     False
     """
-    title = "exercise 5.2b (DLT - collinearity)"
+    title = "exercise 5.2b (DLT - collinearity and the y-parallax, um)"
     answers = answer_dict(differences, str_keys=True)
     if answers is None:
-        return ExerciseReport(title, same_status(EXERCISE_POINTS, "invalid", "must be a dict {point id: (dX, dY, dZ)}"))
+        msg = "must be a dict {point id: (dX, dY, dZ, y-parallax)}"
+        return ExerciseReport(title, same_status(EXERCISE_POINTS, "invalid", msg))
     project = lecture5_exercise()
     photos = [project.photos["1"], project.photos["2"]]
     xy = np.array([[project.points[p]["1"], project.points[p]["2"]] for p in EXERCISE_POINTS])
-    col = collinearity_intersection(photos, xy, history=False).ground
-    ref = (_dlt(photos, xy).ground - col) * 1000
-    hints = (
-        ("DLT - collinearity, not collinearity - DLT", -ref, tolerance),
-        ("the differences are asked in mm, not m", ref / 1000, tolerance / 1000),
-        (
-            "the differences are asked in mm: the ground coordinates are in m, multiply by 1000 once",
-            ref * 1000,
-            tolerance * 1000,
-        ),
+    col = collinearity_intersection(photos, xy, history=False)
+    ref = np.column_stack(
+        [(_dlt(photos, xy).ground - col.ground) * 1e6, (col.residuals[:, 1, 1] - col.residuals[:, 0, 1]) * 1000]
     )
     items = []
     for k, pid in enumerate(EXERCISE_POINTS):
         if answers.get(pid) is None:
             items.append(missing(pid))
             continue
-        a = as_vector(answers[pid], 3)
+        a = as_vector(answers[pid], 4)
         if a is None:
-            items.append(item_feedback(pid, "invalid", np.nan, "the answer must be three finite numbers, mm"))
+            msg = "the answer must be four finite numbers: dX, dY, dZ and the y-parallax, um"
+            items.append(item_feedback(pid, "invalid", np.nan, msg))
             continue
-        d = float(np.linalg.norm(a - ref[k]))
+        d = float(np.max(np.abs(a - ref[k])))
         if d <= tolerance:
-            items.append(item_feedback(pid, "correct", d, f"correct (within {tolerance:g} mm)"))
+            items.append(item_feedback(pid, "correct", d, f"correct (each within {tolerance:g} um)"))
             continue
-        hint = next((h for h, v, tol in hints if np.linalg.norm(a - v[k]) <= tol), None)
-        items.append(wrong_feedback(pid, d, "mm", hint, "compare with exercises 5.1 and 5.2"))
+        hint = _52b_hint(a, ref[k], col.residuals[k], tolerance)
+        items.append(wrong_feedback(pid, d, "um", hint, "compare with your results of exercises 5.1 and 5.2"))
     return ExerciseReport(title, items, unknown=unknown_keys(answers, EXERCISE_POINTS))

@@ -47,6 +47,8 @@ __all__ = [
     "grade_ground_point",
     "grade_points",
     "closest_hint",
+    "decimals_given",
+    "coarse_decimals_hint",
 ]
 
 #: The message of an entry without an answer.
@@ -483,3 +485,32 @@ def closest_hint(
         if np.all(np.isfinite(sol[k])) and np.linalg.norm(answer - sol[k]) <= tolerance:
             return key
     return None
+
+
+def decimals_given(values: object) -> int:
+    """The most decimals any of ``values`` was given with (0..7; 7 when more).
+
+    >>> decimals_given([1.25, 3.0]), decimals_given(1 / 3)
+    (2, 7)
+    """
+    a = np.ravel(np.asarray(values, dtype=float))
+    return max(
+        (next((d for d in range(7) if abs(v - round(v, d)) <= 1e-9 * max(1.0, abs(v))), 7) for v in a), default=0
+    )
+
+
+def coarse_decimals_hint(answer: object, asked: int) -> str | None:
+    """The hint for a wrong answer given with fewer decimals than the task asks (``asked``), else None.
+
+    It looks at the answer alone, never at the reference, so it tells nothing of how close the answer is
+    (it is given in every mode).
+
+    >>> coarse_decimals_hint([12.5, 3.25], 4)
+    'your numbers have at most 2 decimals: the task asks for 4 (keep full precision, round only to print)'
+    """
+    d = decimals_given(answer)
+    if d >= asked:
+        return None
+    return (
+        f"your numbers have at most {d} decimals: the task asks for {asked} (keep full precision, round only to print)"
+    )

@@ -31,13 +31,14 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     as_vector,
+    coarse_decimals_hint,
     fixed_tolerance,
     item_feedback,
     missing,
     unknown_keys,
 )
 from .mistakes import RADIANS_HINT
-from .variants import lecture5_exercise, rotation_exercise
+from .variants import ROTATION_GROUND, lecture5_exercise, rotation_exercise
 
 __all__ = ["ROTATION_EXERCISE", "ROTATION_STEPS_TOLERANCE", "ROTATION_HINTS", "check_rotation_steps"]
 
@@ -78,7 +79,7 @@ ROTATION_HINTS = {
     "swapped": "that is the matrix of another angle: M_omega = R1(omega) keeps the x axis, M_phi = R2(phi) the y "
     "axis, M_kappa = R3(kappa) the z axis",
     "rounded": "these are rounded (the slide prints 4 decimals): keep full precision",
-    "other_photo": "these are the other photo's values: the exercise is about photo 1 (2, 3, 6.1 deg)",
+    "other_photo": "these are the other photo's values: the exercise is about photo 1 (my_photo)",
     "order": "the order of the product: M = M_kappa @ M_phi @ M_omega (R3 R2 R1: R1(omega) acts first on a "
     "ground vector, so it stands rightmost)",
     "transposed": "M and R = M^T are mixed up: the collinearity equations use M = R3 R2 R1, which turns the ground "
@@ -88,6 +89,7 @@ ROTATION_HINTS = {
     "pp_sign": "the principal point has the wrong sign: x = x0 - f u/q, y = y0 - f v/q (add x0 and y0)",
     "metres": "a unit is off by 1000: photo coordinates, x0, y0 and f are in mm, the ground coordinates in m",
     "swapped_xy": "x and y are swapped: x comes from the first row of M (u), y from the second (v)",
+    "lecture_point": "that is the lecture's point (1500, 1300, 180) m: project your own point (my_point)",
     "follows": "it follows from your {what}: fix {fix} first",
 }
 
@@ -169,6 +171,7 @@ def _xy_variants(
         ("metres", _project(M, C, ground, c.x0, c.y0, c.f / 1000.0), tol),
         ("swapped_xy", _project(M, C, ground, c.x0, c.y0, c.f)[::-1], tol),
         ("other_photo", collinearity(other, ground, check=False), tol),
+        ("lecture_point", _project(M, C, np.array(ROTATION_GROUND), c.x0, c.y0, c.f), tol),
     ]
     return out + [(h, _project(v, C, ground, c.x0, c.y0, c.f), tol) for h, v, _ in m_variants if h != "rounded"]
 
@@ -229,10 +232,13 @@ class _Steps:
         return self.given.get(key, np.ravel(self.refs[key])).reshape(np.shape(self.refs[key]))
 
     def grade(self, key: str, variants: Sequence[Variant], follows: str | None = None) -> None:
-        """Grade a wrong answer of ``key``: the ``follows`` hint if given, else the first matching variant's."""
+        """Grade a wrong answer of ``key``: the ``follows`` hint if given, else the first matching variant's,
+        else the hint for fewer decimals than asked."""
         if self.is_wrong(key):
             a = self.given[key]
-            self.out[key] = _wrong(key, a, self.refs[key], follows or _first_hint(a, variants))
+            asked = 3 if key == "xy" else 6
+            hint = follows or _first_hint(a, variants) or coarse_decimals_hint(a, asked)
+            self.out[key] = _wrong(key, a, self.refs[key], hint)
 
     def report(self, title: str, unknown: Sequence[str]) -> ItemizedReport:
         return ItemizedReport(title, [self.out[k] for k in _KEYS], _LABELS, unknown=unknown)
