@@ -19,6 +19,7 @@ the right numbers (a 3 x 4 A is read as A^T; 12 DLT numbers ending in 1 as the 3
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -28,6 +29,7 @@ from photolib import (
     collinearity_intersection,
     dlt_design_matrix,
     dlt_from_orientation,
+    ground_jacobian,
     inverse_collinearity,
     parallax_initial_values,
     rotation_matrix,
@@ -39,6 +41,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     as_vector,
+    coarse_decimals_hint,
     count_feedback,
     fixed_tolerance,
     item_feedback,
@@ -91,6 +94,10 @@ STEP_HINTS = dict(
     last_counts="count the last iteration too: the one whose largest change falls below 0.00001 m",
     one_more="the iteration whose largest change falls below 0.00001 m is the last one: do not count another",
     one_iteration_count="one iteration is not enough: iterate until the largest change is below 0.00001 m",
+    A_sign="the sign of A: its rows are L1 - L9 x, L2 - L10 x, L3 - L11 x (and L5 - L9 y, ...), the partials of "
+    "the collinearity equations as the lecture writes them",
+    row_order="the rows are in another order: x', y' of photo 1 first, then x'', y'' of photo 2",
+    follows="it follows from your {what}: fix {fix} first",
 )
 
 # The slide's printed DLT parameters of Example 1 (rounded, as printed), for recognising them.
@@ -146,7 +153,22 @@ def _grade(
         (STEP_HINTS[h] for h, v, b in variants if v.size == a.size and np.all(np.abs(a - v.ravel()) <= np.ravel(b))),
         None,
     )
+    if hint is None:
+        hint = _layout_hint(a, ref, tol * (np.abs(r) if relative else 1.0))
+    if hint is None and not relative:
+        hint = coarse_decimals_hint(a, int(round(-np.log10(tol))))
     return wrong_feedback(key, d, "(relative)" if relative else unit, hint, "check this step against the lecture")
+
+
+def _layout_hint(a: np.ndarray, ref: np.ndarray, bound: object) -> str | None:
+    """The hint for the right numbers in another layout: the rows of a 4-row A or L in another order, A negated."""
+    if ref.shape[:1] == (4,):
+        for order in ([0, 2, 1, 3], [1, 0, 3, 2], [2, 3, 0, 1]):
+            if np.all(np.abs(a - ref[order].ravel()) <= np.ravel(bound)):
+                return STEP_HINTS["row_order"]
+    if ref.ndim == 2 and np.all(np.abs(a + ref.ravel()) <= np.ravel(bound)):
+        return STEP_HINTS["A_sign"]
+    return None
 
 
 def _variant(key: str, value: object, bound: float) -> list[Variant]:
@@ -215,6 +237,7 @@ def _system_variants(refs: list[np.ndarray], photos: list, xy: np.ndarray, tols:
     made += [("rounded_dlt", [slide[0], refs[1]], xy), ("rounded_dlt", [refs[0], slide[1]], xy)]
     made += [
         ("swapped", refs, xy[:, ::-1]),
+        ("image_xy_swapped", refs, xy[..., ::-1]),
     ]
     m0, m1 = dict(_dlt_mistakes(photos[0], 0)), dict(_dlt_mistakes(photos[1], 1))
     made += [(h, [m0.get(h, refs[0]), m1[h]], xy) for h in m1]
@@ -391,6 +414,52 @@ def check_collinearity_steps(answers: dict | None, tolerance: Mapping[str, float
         _grade(k, answers.get(k), np.atleast_1d(np.asarray(refs[k], dtype=float)), tol[k], variants[k], unit=units[k])
         for k in units
     ]
+    items = _follows_from_own(dict(zip(units, items)), answers, photos, xy, tol, units)
     items.append(_iterations_item(answers.get("iterations"), len(result.history)))
     items.append(_final_item(answers.get("final"), tol["final"]))
     return ItemizedReport(title, items, unknown=unknown_keys(answers, keys), guessable=("iterations",))
+
+
+def _own(answers: Mapping, key: str, size: int) -> np.ndarray | None:
+    return _as_array(answers.get(key), size, (4, 3) if size == 12 else (size,))
+
+
+def _own_expected(answers: Mapping, photos: list, xy: np.ndarray) -> dict[str, tuple[np.ndarray, list[str]]]:
+    """What each step gives from the student's own earlier answers: key -> (value, the answers it follows from)."""
+    p1, p2 = photos
+    f, out = p1.camera.f, {}
+    Px, B, Z = _own(answers, "Px", 1), _own(answers, "B", 1), _own(answers, "Z_A0", 1)
+    if Px is not None and B is not None and Px[0] != 0:
+        out["Z_A0"] = (np.array([(p1.Z0 + p2.Z0) / 2 - B[0] * f / Px[0]]), ["Px", "B"])
+    if Z is not None:
+        with contextlib.suppress(PhotolibError, ValueError):
+            g = np.ravel(np.asarray(inverse_collinearity(p1, xy[0, 0], float(Z[0])), dtype=float))
+            out["X_A0"], out["Y_A0"] = (g[:1], ["Z_A0"]), (g[1:2], ["Z_A0"])
+    X0 = [_own(answers, k, 1) for k in ("X_A0", "Y_A0", "Z_A0")]
+    if all(v is not None for v in X0):
+        start = np.concatenate(X0)
+        parts = [ground_jacobian(ph, start, check=False) for ph in photos]
+        A = np.concatenate([J for _, J in parts])
+        L = xy[0].ravel() - np.concatenate([F for F, _ in parts]) + A @ start
+        out["A1"], out["L1"] = (A.ravel(), ["X_A0", "Y_A0", "Z_A0"]), (L, ["X_A0", "Y_A0", "Z_A0"])
+    A1, L1 = _own(answers, "A1", 12), _own(answers, "L1", 4)
+    if A1 is not None and L1 is not None:
+        with contextlib.suppress(np.linalg.LinAlgError):
+            out["estimate1"] = (np.linalg.lstsq(A1.reshape(4, 3), L1, rcond=None)[0], ["A1", "L1"])
+    return out
+
+
+def _follows_from_own(
+    items: dict[str, PointFeedback], answers: Mapping, photos: list, xy: np.ndarray, tol: Mapping, units: Mapping
+) -> list[PointFeedback]:
+    """The items, a wrong one that follows correctly from the student's own wrong earlier answers saying so."""
+    for key, (value, sources) in _own_expected(answers, photos, xy).items():
+        wrong = [k for k in sources if items[k].status == "wrong"]
+        a = _own(answers, key, value.size)
+        if items[key].status != "wrong" or not wrong or a is None or "hint:" in items[key].message:
+            continue  # a mistake recognised on its own says more than where it came from
+        if np.all(np.abs(a - value.ravel()) <= tol[key]):
+            what = ", ".join(wrong)
+            hint = STEP_HINTS["follows"].format(what=what, fix="it" if len(wrong) == 1 else "them")
+            items[key] = wrong_feedback(key, items[key].distance, units[key], hint, "")
+    return list(items.values())

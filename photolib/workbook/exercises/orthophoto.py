@@ -64,6 +64,10 @@ _ORTHO_HINTS = {
     "units": "a unit is off by a factor of 1000: image coordinates and f in mm, ground coordinates in m",
     "half pixel": "that is half a pixel off: pixel centres are at whole numbers, col = (x / p) + W/2 - 1/2, "
     "row = H/2 - (y / p) - 1/2 (photolib.sensor)",
+    "half pixel sign": "the half pixel has the wrong sign: pixel centres are at whole numbers, so "
+    "col = x / p + W/2 - 1/2 and row = H/2 - y / p - 1/2 (minus a half, not plus)",
+    "whole pixel": "that is a whole pixel: the cell's position in the photo is fractional (the orthophoto "
+    "resamples there), give it to 2 decimals",
     "y down": "rows run downwards while y runs upwards: row = H/2 - y/p - 1/2",
     "mm": "that is still in mm: divide by the pixel size (mm per pixel)",
     "swapped rc": "row and column are swapped: the column follows x, the row follows -y",
@@ -218,6 +222,8 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
     variants = [
         ("half pixel", (prow + 0.5, pcol + 0.5)),
         ("half pixel", (prow - 0.5, pcol - 0.5)),
+        ("half pixel sign", (prow + 1.0, pcol + 1.0)),
+        ("half pixel sign", (prow - 1.0, pcol - 1.0)),
         ("y down", (H / 2 + y / p - 0.5, pcol)),
         ("mm", (prow * p, pcol * p)),
         ("mm", (-y, x)),
@@ -232,6 +238,8 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
             hint = g.first_hint(k, i, variants)
         if hint is None and g.close(k, (prow, pcol)[1 - i]):
             hint = _ORTHO_HINTS["swapped rc"]
+        if hint is None and np.isclose(g.own(k), round(g.own(k)), atol=1e-9):
+            hint = _ORTHO_HINTS["whole pixel"]
         g.fail(k, hint, "row, col from x, y by the sensor (Sensor.photo_to_pixel)")
 
 
