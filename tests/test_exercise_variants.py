@@ -29,6 +29,7 @@ from photolib.workbook.exercises import (
     check_dlt_vs_collinearity,
     check_exercise_5_1,
     check_exercise_5_2,
+    check_exercise_multiphoto,
     check_exercise_ortho_cell,
     check_rotation_steps,
     lecture5_exercise,
@@ -53,6 +54,7 @@ EXERCISES = {
         "ex5_2a_solution": ("answers_col_steps", check_collinearity_steps),
         "ex5_2b_solution": ("differences", check_dlt_vs_collinearity),
     },
+    "04_multiphoto_precision.ipynb": {"ex_multiphoto_solution": ("answers_precision", check_exercise_multiphoto)},
     "07_orthophoto.ipynb": {"ortho_cell_solution": ("answers", check_exercise_ortho_cell)},
 }
 
@@ -83,6 +85,11 @@ def _namespace(name):
         spec = ortho_cell_exercise()
         grid2 = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
         ns.update(spec=spec, grid2=grid2, dem=dem, photo2=photo2, sensor2=sensor2, project=project)
+    elif name.startswith("04"):
+        from photolib.workbook.exercises import multiphoto_exercise_data
+        from photolib.workbook.figures import observation_name
+
+        ns.update(ex=multiphoto_exercise_data(), observation_name=observation_name)
     elif name.startswith("01"):
         my_photo, my_point = rotation_exercise()
         ns.update(my_photo=my_photo, my_point=my_point, camera=my_photo.camera)
@@ -122,6 +129,8 @@ def test_own_numbers_full_marks_others_at_most_a_tenth(name, capsys):
         for grade_id in EXERCISES[name]:
             assert _score(name, grade_id, answers[student][grade_id], student) == 1.0, (student, grade_id)
             copied = _score(name, grade_id, answers[other][grade_id], student)
+            # (a count or choice the same for two students -- 04's redundancy 2n - 3, a blunder in the same
+            # observation, 5.2a's iterations -- counts only with the steps it follows from)
             assert copied <= 0.1, (student, grade_id, "another student's numbers", copied)
 
 

@@ -120,3 +120,13 @@ def test_the_unit_hint_is_not_garbled():
     assert without_distance(entry).message == "wrong -- check the angles"
     entry = PointFeedback("x", "wrong", 2.5, "off by 3e-05 (relative) -- hint: rounded")
     assert without_distance(entry).message == "wrong -- hint: rounded"
+
+
+def test_a_guessed_count_scores_only_with_its_steps():
+    """A copied or guessed count is no step done: the grader counts it once the steps it follows from are right."""
+    from photolib.workbook.exercises.intersection_steps import check_collinearity_steps as check
+
+    with scoring():
+        n = 4  # the lecture's point 1 takes 4 iterations (tests/test_exercise_steps.py)
+        assert check({"iterations": n})["iterations"].status == "wrong"
+        assert "counts once the steps" in check({"iterations": n})["iterations"].message

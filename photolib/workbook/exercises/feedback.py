@@ -216,17 +216,44 @@ def recorded(entry: PointFeedback, why: str = "") -> PointFeedback:
     return PointFeedback(entry.point, "recorded", np.nan, RECORDED + why, entry.guessable)
 
 
-def shown(points: Sequence[PointFeedback], mode: str) -> list[PointFeedback]:
-    """The entries as the ``mode`` shows them (see :data:`FEEDBACK_MODES`; a grader's scoring shows every verdict)."""
-    if scoring_now():
-        return [without_distance(p) for p in points]
-    if mode == "self-study":
+def _unsupported(points: Sequence[PointFeedback], depends: Mapping[str, Sequence[str]]) -> set[str]:
+    """The guessable entries whose steps are not all right (``depends``: key -> the keys it follows from;
+    a guessable key not in it follows from every entry that is not guessable)."""
+    status = {p.point: p.status for p in points}
+    others = [p.point for p in points if not p.guessable]
+    out = set()
+    for p in points:
+        if p.guessable and not all(status.get(k) == "correct" for k in depends.get(p.point, others)):
+            out.add(p.point)
+    return out
+
+
+def shown(
+    points: Sequence[PointFeedback], mode: str, depends: Mapping[str, Sequence[str]] | None = None
+) -> list[PointFeedback]:
+    """The entries as the ``mode`` shows them (see :data:`FEEDBACK_MODES`).
+
+    A count or a choice (a guessable entry) is evidence only with the steps it follows from
+    (``depends``): until those are right the course mode shows it as recorded, and a grader's scoring
+    counts it wrong (a copied or guessed "4 iterations" is no step done); otherwise a grader's scoring
+    shows every verdict, never a distance.
+    """
+    depends = depends or {}
+    if mode == "self-study" and not scoring_now():
         return list(points)
-    if mode == "exam":
+    if mode == "exam" and not scoring_now():
         return [recorded(p, " (scored when graded)") for p in points]
-    others_right = all(p.status == "correct" for p in points if not p.guessable)
-    why = " (right or wrong is shown once the other answers are right: it follows from them)"
-    return [recorded(p, why) if p.guessable and not others_right else without_distance(p) for p in points]
+    unsupported = _unsupported(points, depends)
+    if scoring_now():
+        why = "; it counts once the steps it follows from are right"
+        return [
+            PointFeedback(p.point, "wrong", np.nan, without_distance(p).message + why, True)
+            if p.point in unsupported and p.status == "correct"
+            else without_distance(p)
+            for p in points
+        ]
+    why = " (right or wrong is shown once the steps it follows from are right)"
+    return [recorded(p, why) if p.point in unsupported else without_distance(p) for p in points]
 
 
 class ExerciseReport:
@@ -242,13 +269,19 @@ class ExerciseReport:
     noun = "points"
 
     def __init__(
-        self, title: str, points: list[PointFeedback], *, unknown: Sequence[str] = (), guessable: Sequence[str] = ()
+        self,
+        title: str,
+        points: list[PointFeedback],
+        *,
+        unknown: Sequence[str] = (),
+        guessable: Sequence[str] | Mapping[str, Sequence[str]] = (),
     ) -> None:
         self.title = title
         self.mode = "scoring" if scoring_now() else feedback_mode()
         for p in points:
             p.guessable = p.guessable or p.point in guessable
-        self.points = shown(points, self.mode)
+        depends = dict(guessable) if isinstance(guessable, Mapping) else {}
+        self.points = shown(points, self.mode, depends)
         self.unknown = list(unknown)
         self.notes: list[str] = []
 
@@ -320,7 +353,7 @@ class ItemizedReport(ExerciseReport):
         labels: Mapping[str, str] | None = None,
         *,
         unknown: Sequence[str] = (),
-        guessable: Sequence[str] = (),
+        guessable: Sequence[str] | Mapping[str, Sequence[str]] = (),
     ) -> None:
         super().__init__(title, points, unknown=unknown, guessable=guessable)
         self.labels = dict(labels or {})

@@ -417,7 +417,7 @@ def check_collinearity_steps(answers: dict | None, tolerance: Mapping[str, float
     items = _follows_from_own(dict(zip(units, items)), answers, photos, xy, tol, units)
     items.append(_iterations_item(answers.get("iterations"), len(result.history)))
     items.append(_final_item(answers.get("final"), tol["final"]))
-    return ItemizedReport(title, items, unknown=unknown_keys(answers, keys), guessable=("iterations",))
+    return ItemizedReport(title, items, unknown=unknown_keys(answers, keys), guessable={"iterations": ("final",)})
 
 
 def _own(answers: Mapping, key: str, size: int) -> np.ndarray | None:

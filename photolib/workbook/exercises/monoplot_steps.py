@@ -372,4 +372,4 @@ def check_monoplot_steps(answers: dict | None, tolerance: Mapping[str, float] | 
     s = _Steps(answers, photo, read_dem(data_path(MONOPLOT_DEM)), xy, tol)
     history = _grade_history(s)  # before passes and final, which use what the history was recognised as
     items = [_grade_start(s), _grade_first(s), history, _grade_passes(s), _grade_final(s)]
-    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable=("passes",))
+    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable={"passes": ("history",)})

@@ -30,6 +30,7 @@ from ..datasets import load_lecture5
 from . import feedback
 from .feedback import ItemizedReport, PointFeedback, fixed_tolerance, item_feedback, missing
 from .mistakes import RADIANS_HINT, UNITS_HINT, as_radians_mistake, transposed_mistake
+from .students import student_id, variant_seed
 
 __all__ = [
     "MULTIPHOTO_SIGMA_MM",
@@ -162,19 +163,44 @@ class MultiphotoExercise:
         return [(p.name, axis) for p in self.photos for axis in ("x", "y")]
 
 
-@functools.lru_cache(maxsize=1)
-def _exercise_tables() -> tuple[tuple[Photo, ...], np.ndarray]:
-    """The block's photos and the measured image coordinates (n, 2), mm (computed once)."""
+@functools.lru_cache(maxsize=8)
+def _exercise_tables(seed: int | None = None) -> tuple[tuple[Photo, ...], np.ndarray]:
+    """The block's photos and the measured image coordinates (n, 2), mm (computed once per variant).
+
+    ``seed`` None is the lecture's own exercise; a student's seed moves point C by up to 30 m, draws the
+    noise anew and plants the blunder (25-40 micrometres, either sign) in an observation of its own,
+    drawn again until the w-test finds it (its |w| the largest, above the critical value).
+    """
     lecture = load_lecture5()
     pair = [lecture.photos["1"], lecture.photos["2"]]
     cam = pair[0].camera
     photos = tuple(pair + [Photo(cam, *angles, *centre, unit="deg", name=name) for name, angles, centre in _STRIP_2])
-    exact = np.stack([collinearity(p, np.array(_TRUE)) for p in photos])
-    rng = np.random.default_rng(_SEED)
-    xy = np.round(exact + rng.normal(0.0, MULTIPHOTO_SIGMA_MM, exact.shape), 4)
-    k, j, size = _BLUNDER
-    xy[k, j] = round(xy[k, j] + size, 4)
+    if seed is None:
+        exact = np.stack([collinearity(p, np.array(_TRUE)) for p in photos])
+        rng = np.random.default_rng(_SEED)
+        xy = np.round(exact + rng.normal(0.0, MULTIPHOTO_SIGMA_MM, exact.shape), 4)
+        k, j, size = _BLUNDER
+        xy[k, j] = round(xy[k, j] + size, 4)
+        return photos, xy
+    rng = np.random.default_rng(seed)
+    true = np.array(_TRUE) + rng.uniform([-30, -30, -10], [30, 30, 10])
+    exact = np.stack([collinearity(p, true) for p in photos])
+    for _ in range(100):
+        xy = np.round(exact + rng.normal(0.0, MULTIPHOTO_SIGMA_MM, exact.shape), 4)
+        k, j = int(rng.integers(0, len(photos))), int(rng.integers(0, 2))
+        xy[k, j] = round(xy[k, j] + rng.choice([-1.0, 1.0]) * rng.uniform(0.025, 0.040), 4)
+        w = _w_statistics(photos, xy)
+        if int(np.argmax(np.abs(w))) == 2 * k + j and np.max(np.abs(w)) > 3.29:
+            break
     return photos, xy
+
+
+def _w_statistics(photos: Sequence[Photo], xy: np.ndarray) -> np.ndarray:
+    """Baarda's w of the 2n observations (equal weights, sigma of :data:`MULTIPHOTO_SIGMA_MM`)."""
+    X = collinearity_intersection(list(photos), xy[None], history=False).ground[0]
+    F, A = _linearise(photos, X)
+    qvv = np.diag(np.eye(len(F)) - A @ np.linalg.inv(A.T @ A) @ A.T)
+    return (F - xy.ravel()) / (MULTIPHOTO_SIGMA_MM * np.sqrt(qvv))
 
 
 def multiphoto_exercise_data() -> MultiphotoExercise:
@@ -182,7 +208,9 @@ def multiphoto_exercise_data() -> MultiphotoExercise:
 
     The photos are those of notebook 04's block. The image coordinates were made from point C with
     seeded noise of 0.005 mm and rounded to 0.0001 mm; one of the eight holds a blunder of a few tens
-    of micrometres (the exercise is to find it). Deterministic; a fresh copy on every call.
+    of micrometres (the exercise is to find it). Each student's point, noise and blunder are their own
+    (seeded by the id, :func:`~photolib.workbook.exercises.students.student_id`); without an id, the
+    lecture's. Deterministic; a fresh copy on every call.
 
     Returns
     -------
@@ -196,7 +224,7 @@ def multiphoto_exercise_data() -> MultiphotoExercise:
     >>> ex.labels[:3]
     [('1', 'x'), ('1', 'y'), ('2', 'x')]
     """
-    photos, xy = _exercise_tables()
+    photos, xy = _exercise_tables(variant_seed(student_id(), "multiphoto"))
     return MultiphotoExercise(_POINT, photos, xy.copy(), np.array(_INITIAL), MULTIPHOTO_SIGMA_MM, _ALPHA)
 
 
@@ -503,4 +531,6 @@ def check_exercise_multiphoto(answers: dict | None) -> ItemizedReport:
         else:
             items.append(_grade(key, answers.get(key), refs[key], tol[key], variants[key]))
     unknown = feedback.unknown_keys(answers, _KEYS)
-    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable=("redundancy", "blunder"))
+    return ItemizedReport(
+        title, items, _LABELS, unknown=unknown, guessable={"redundancy": ("sigma0",), "blunder": ("w",)}
+    )

@@ -399,4 +399,10 @@ def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] 
         ctx["status"][key] = entry.status
         items.append(entry)
     items.append(_iterations_item(answers.get("iterations"), r.iterations))
-    return ItemizedReport(title, items, _LABELS, unknown=unknown_keys(answers, keys), guessable=("iterations",))
+    return ItemizedReport(
+        title,
+        items,
+        _LABELS,
+        unknown=unknown_keys(answers, keys),
+        guessable={"iterations": ("initial", "corrections1")},
+    )
