@@ -29,8 +29,10 @@ from photolib.workbook.exercises import (
     check_dlt_vs_collinearity,
     check_exercise_5_1,
     check_exercise_5_2,
+    check_exercise_monoplot,
     check_exercise_multiphoto,
     check_exercise_ortho_cell,
+    check_monoplot_steps,
     check_rotation_steps,
     lecture5_exercise,
     ortho_cell_exercise,
@@ -55,6 +57,10 @@ EXERCISES = {
         "ex5_2b_solution": ("differences", check_dlt_vs_collinearity),
     },
     "04_multiphoto_precision.ipynb": {"ex_multiphoto_solution": ("answers_precision", check_exercise_multiphoto)},
+    "05_monoplotting_dem.ipynb": {
+        "monoplot_steps_solution": ("answers_mono_steps", check_monoplot_steps),
+        "monoplot_solution": ("answers_mono", check_exercise_monoplot),
+    },
     "07_orthophoto.ipynb": {"ortho_cell_solution": ("answers", check_exercise_ortho_cell)},
 }
 
@@ -85,6 +91,12 @@ def _namespace(name):
         spec = ortho_cell_exercise()
         grid2 = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
         ns.update(spec=spec, grid2=grid2, dem=dem, photo2=photo2, sensor2=sensor2, project=project)
+    elif name.startswith("05"):
+        from photolib import read_dem
+        from photolib.workbook.datasets import data_path
+
+        exercise = lecture5_exercise()
+        ns.update(exercise=exercise, ex_photo2=exercise.photos["2"], dem=read_dem(data_path("terrain_dem.asc")))
     elif name.startswith("04"):
         from photolib.workbook.exercises import multiphoto_exercise_data
         from photolib.workbook.figures import observation_name

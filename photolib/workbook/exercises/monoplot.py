@@ -26,10 +26,11 @@ from photolib import (
     read_dem,
 )
 
-from ..datasets import data_path, load_lecture5
+from ..datasets import data_path
 from .dlt_collinearity import EXERCISE_POINTS
 from .feedback import ExerciseReport, answer_dict, closest_hint, fixed_tolerance, grade_points, missing, same_status
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake, units_hint
+from .variants import lecture5_exercise
 
 __all__ = ["MONOPLOT_DEM", "MONOPLOT_HINTS", "ray_or_terrain_hint", "check_exercise_monoplot"]
 
@@ -181,7 +182,7 @@ def check_exercise_monoplot(
         return ExerciseReport(title, same_status(points, "invalid", "answers must be a dict {point id: (X, Y, Z)}"))
     if not any(answers.get(p) is not None for p in points):
         return ExerciseReport(title, [missing(p) for p in points])
-    project = load_lecture5()
+    project = lecture5_exercise()  # the student's own data (the lecture's without an id)
     photos = {"1": project.photos["1"], "2": project.photos["2"]}
     dem = read_dem(data_path(MONOPLOT_DEM))
     xy = np.array([project.points[p][photo] for p in points])

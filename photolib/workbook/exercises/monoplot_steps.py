@@ -22,7 +22,7 @@ import numpy as np
 
 from photolib import DEM, Photo, image_ray, monoplot_lecture, read_dem
 
-from ..datasets import data_path, load_lecture5
+from ..datasets import data_path
 from .dlt_collinearity import INTERSECTION_HINTS, INTERSECTION_MISTAKES
 from .feedback import (
     ItemizedReport,
@@ -40,6 +40,7 @@ from .feedback import (
 )
 from .mistakes import RADIANS_HINT
 from .monoplot import MONOPLOT_DEM, MONOPLOT_HINTS, ray_or_terrain_hint
+from .variants import lecture5_exercise
 
 __all__ = ["MONOPLOT_STEPS_PHOTO", "MONOPLOT_STEPS_POINT", "MONOPLOT_STEPS_TOLERANCE", "check_monoplot_steps"]
 
@@ -366,10 +367,12 @@ def check_monoplot_steps(answers: dict | None, tolerance: Mapping[str, float] | 
     unknown = unknown_keys(answers, _KEYS)
     if all(answers.get(k) is None for k in _KEYS):
         return ItemizedReport(title, [missing(k) for k in _KEYS], _LABELS, unknown=unknown)
-    project = load_lecture5()
+    project = lecture5_exercise()  # the student's own data (the lecture's without an id)
     photo = project.photos[MONOPLOT_STEPS_PHOTO]
     xy = np.array(project.points[MONOPLOT_STEPS_POINT][MONOPLOT_STEPS_PHOTO], dtype=float)
     s = _Steps(answers, photo, read_dem(data_path(MONOPLOT_DEM)), xy, tol)
     history = _grade_history(s)  # before passes and final, which use what the history was recognised as
     items = [_grade_start(s), _grade_first(s), history, _grade_passes(s), _grade_final(s)]
-    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable={"passes": ("history",)})
+    # the start height is the shared DEM's mean (the same for every student): evidence only with pass 1 that uses it
+    depends = {"passes": ("history",), "Z_start": ("first",)}
+    return ItemizedReport(title, items, _LABELS, unknown=unknown, guessable=depends)
