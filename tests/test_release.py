@@ -111,7 +111,11 @@ def test_release_holds_no_printed_answer(release):
 
 
 def _numbers(value):
-    for v in np.ravel(np.asarray(value, dtype=float)):
+    try:
+        values = np.ravel(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):  # a choice such as ("3", "x")
+        return
+    for v in values:
         for d in (3, 4, 6):
             text = f"{v:.{d}f}"
             if len(text.replace("-", "").replace(".", "").strip("0")) >= 6:
