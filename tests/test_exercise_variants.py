@@ -29,10 +29,14 @@ from photolib.workbook.exercises import (
     check_dlt_vs_collinearity,
     check_exercise_5_1,
     check_exercise_5_2,
+    check_exercise_image_rectification,
     check_exercise_monoplot,
     check_exercise_multiphoto,
     check_exercise_ortho_cell,
+    check_exercise_rectify_corners,
+    check_exercise_resection,
     check_monoplot_steps,
+    check_resection_steps,
     check_rotation_steps,
     lecture5_exercise,
     ortho_cell_exercise,
@@ -61,8 +65,16 @@ EXERCISES = {
         "monoplot_steps_solution": ("answers_mono_steps", check_monoplot_steps),
         "monoplot_solution": ("answers_mono", check_exercise_monoplot),
     },
+    "06_analytical_rectification.ipynb": {
+        "rectify_corners_solution": ("answers", check_exercise_rectify_corners),
+        "image_rectification_solution": ("answers_resampling", check_exercise_image_rectification),
+    },
     "07_orthophoto.ipynb": {"ortho_cell_solution": ("answers", check_exercise_ortho_cell)},
+    "08_rectification_from_gcps.ipynb": {"resection_solution": ("answers_resection_steps", check_resection_steps)},
 }
+
+#: Exercises whose solution cell holds a second answer: (notebook, grade_id) -> (variable, check).
+SECOND = {("08_rectification_from_gcps.ipynb", "resection_solution"): ("answer", check_exercise_resection)}
 
 
 def _solution_sources(name):
@@ -91,6 +103,24 @@ def _namespace(name):
         spec = ortho_cell_exercise()
         grid2 = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
         ns.update(spec=spec, grid2=grid2, dem=dem, photo2=photo2, sensor2=sensor2, project=project)
+    elif name.startswith("06"):
+        from photolib import inverse_collinearity, load_project, nominal_gsd
+        from photolib.workbook.datasets import data_path
+        from photolib.workbook.exercises import image_rectification_exercise, scene_exercise_photo
+        from photolib.workbook.exercises.resampling import _rendered_image
+
+        project = load_project(data_path("scene.json"))
+        from photolib.workbook.scene import scene_photo
+
+        ns.update(
+            project=project, photo2=scene_exercise_photo("2"), sensor2=project.sensor("2"),
+            dem=scene_photo("2")[2], inverse_collinearity=inverse_collinearity, nominal_gsd=nominal_gsd,
+            ex=image_rectification_exercise(), image2=_rendered_image("scene.json", "2"),
+        )  # fmt: skip
+    elif name.startswith("08"):
+        from photolib.workbook.exercises import resection_exercise_data
+
+        ns["ex"] = resection_exercise_data()
     elif name.startswith("05"):
         from photolib import read_dem
         from photolib.workbook.datasets import data_path
@@ -119,6 +149,8 @@ def honest_answers(name, student):
             if grade_id in EXERCISES[name]:
                 exec(compile(source, grade_id, "exec"), ns)
                 out[grade_id] = ns[EXERCISES[name][grade_id][0]]
+                if (name, grade_id) in SECOND:
+                    out[grade_id + ":2"] = ns[SECOND[name, grade_id][0]]
     return out
 
 
@@ -129,8 +161,9 @@ def _honest(name, student, capsys):
 
 
 def _score(name, grade_id, answers, student):
+    check = SECOND[name, grade_id[:-2]][1] if grade_id.endswith(":2") else EXERCISES[name][grade_id][1]
     with grading_student(student), scoring():
-        return EXERCISES[name][grade_id][1](answers).score(1.0)
+        return check(answers).score(1.0)
 
 
 @pytest.mark.parametrize("name", sorted(EXERCISES))
@@ -138,7 +171,7 @@ def test_own_numbers_full_marks_others_at_most_a_tenth(name, capsys):
     answers = {s: _honest(name, s, capsys) for s in STUDENTS}
     for k, student in enumerate(STUDENTS):
         other = STUDENTS[(k + 1) % len(STUDENTS)]
-        for grade_id in EXERCISES[name]:
+        for grade_id in answers[student]:
             assert _score(name, grade_id, answers[student][grade_id], student) == 1.0, (student, grade_id)
             copied = _score(name, grade_id, answers[other][grade_id], student)
             # (a count or choice the same for two students -- 04's redundancy 2n - 3, a blunder in the same

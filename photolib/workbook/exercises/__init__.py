@@ -65,7 +65,15 @@ from .resection import (
 from .resection_steps import RESECTION_STEPS_TOLERANCE, check_resection_steps
 from .rotation_steps import ROTATION_EXERCISE, ROTATION_STEPS_TOLERANCE, check_rotation_steps
 from .students import StudentUnknown, register_student, student_id
-from .variants import exercise_points_xy, lecture5_exercise, lecture5_table, ortho_cell_exercise, rotation_exercise
+from .variants import (
+    exercise_points_xy,
+    image_rectification_exercise,
+    lecture5_exercise,
+    lecture5_table,
+    ortho_cell_exercise,
+    rotation_exercise,
+    scene_exercise_photo,
+)
 
 __all__ = [
     # reports
@@ -132,6 +140,8 @@ __all__ = [
     "exercise_points_xy",
     "ortho_cell_exercise",
     "rotation_exercise",
+    "scene_exercise_photo",
+    "image_rectification_exercise",
     # student copies (photolib.workbook.student_copies)
     "NOTEBOOK_DIR",
     "student_copy",

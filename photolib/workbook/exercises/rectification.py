@@ -26,6 +26,7 @@ from .feedback import (
     wrong_feedback,
 )
 from .mistakes import RADIANS_HINT, as_radians_mistake
+from .variants import scene_exercise_photo
 
 __all__ = ["RECTIFY_CORNERS_EXERCISE", "check_exercise_rectify_corners"]
 
@@ -239,6 +240,8 @@ def check_exercise_rectify_corners(
         return ItemizedReport(title, same_status(labels, "invalid", msg), labels)
     project = load_project(data_path(RECTIFY_CORNERS_EXERCISE["project"]))
     ph, sensor, dem = scene_photo(photo_id, project=project)
+    if photo_id == RECTIFY_CORNERS_EXERCISE["photo"]:
+        ph = scene_exercise_photo(photo_id)  # the student's own photo 2 (the scene's without an id)
     Zm = dem.mean_height
     ref = image_footprint(ph, sensor, Zm)[:, :2]
     variants = _corner_variants(ph, sensor, Zm) if answers.get("corners") is not None else []

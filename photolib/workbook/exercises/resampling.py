@@ -37,19 +37,13 @@ from .feedback import (
     unknown_keys,
 )
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake
+from .variants import IMAGE_RECTIFICATION_LECTURE, image_rectification_exercise, scene_exercise_photo
 
 __all__ = ["IMAGE_RECTIFICATION_EXERCISE", "IMAGE_RECTIFICATION_TOLERANCE", "check_exercise_image_rectification"]
 
 #: Exercise of notebook 06: the pixel [row, col] of the equivalent vertical photo of photo 2, on the grid that
 #: :func:`~photolib.rectify.rectify_image_space` makes (pixels of 0.5 mm, centre of [0, 0] at (x_origin, y_origin) mm).
-IMAGE_RECTIFICATION_EXERCISE = {
-    "photo": "2",
-    "project": "scene.json",
-    "pixel": (103, 320),
-    "x_origin": -120.75,
-    "y_origin": 120.25,
-    "pixel_size": 0.5,
-}
+IMAGE_RECTIFICATION_EXERCISE = IMAGE_RECTIFICATION_LECTURE
 
 #: Largest errors counted as correct: H (each element of H / H33), xy (mm, distance), rc (px, distance),
 #: neighbours (grey values, exact), weights and bicubic (each weight), value (grey values).
@@ -457,14 +451,14 @@ def check_exercise_image_rectification(
       the bilinear value: not attempted
       warning: 'Value' is not an answer this exercise asks for (misspelt? keys are case-sensitive)
     """
-    spec = IMAGE_RECTIFICATION_EXERCISE
+    spec = image_rectification_exercise()  # the student's pixel (the lecture's without an id)
     title = f"exercise: pixel {tuple(spec['pixel'])} of photo {spec['photo']}'s vertical photo, resampled by hand"
     answers = answer_dict(answers, str_keys=True)
     if answers is None:
         msg = 'answers must be a dict {"H": ..., "xy": ..., "rc": ..., ...}'
         return ItemizedReport(title, [item_feedback(k, "invalid", np.nan, msg) for k in _KEYS], _LABELS)
     project = load_project(data_path(spec["project"]))
-    photo, sensor = project.photos[spec["photo"]], project.sensor(spec["photo"])
+    photo, sensor = scene_exercise_photo(spec["photo"]), project.sensor(spec["photo"])
     needs_image = any(answers.get(k) is not None for k in ("neighbours", "value"))
     image = _rendered_image(spec["project"], spec["photo"]) if needs_image else None
     g = _PixelGrader(

@@ -29,6 +29,7 @@ from photolib import (
 from ..datasets import data_path
 from ..scene import scene_photo
 from .feedback import ExerciseReport, PointFeedback, feedback_mode, fixed_tolerance, missing, same_status, scoring_now
+from .students import student_id, variant_seed
 
 __all__ = [
     "RESECTION_EXERCISE_PHOTO",
@@ -91,11 +92,22 @@ class ResectionExercise:
         return self.sigma_px * self.sensor.pixel_size
 
 
-@functools.lru_cache(maxsize=1)
 def _resection_exercise_tables() -> tuple:
-    """Exercise data (computed once): ids, ground (N, 3), measured (row, col) (N, 2), measuring order, sensor, camera."""
+    """The exercise data of the student in force (:func:`~photolib.workbook.exercises.students.student_id`)."""
+    return _exercise_tables_of(variant_seed(student_id(), "resection"))
+
+
+@functools.lru_cache(maxsize=8)
+def _exercise_tables_of(seed: int | None) -> tuple:
+    """Exercise data (computed once per variant): ids, ground (N, 3), measured (row, col) (N, 2), measuring
+    order, sensor, camera. A student's variant (``seed``) turns and moves the photo (up to 1-2 deg, 25-30 m)
+    and draws the GCPs and the noise anew; None is the lecture's own exercise."""
     photo, sensor, dem = scene_photo(RESECTION_EXERCISE_PHOTO)
-    rng = np.random.default_rng(_RESECTION_SEED)
+    rng = np.random.default_rng(_RESECTION_SEED if seed is None else seed)
+    if seed is not None:
+        w, p, k = np.array(photo.angles_deg) + rng.uniform([-1, -1, -2], [1, 1, 2])
+        X0, Y0, Z0 = np.array(photo.centre) + rng.uniform([-25, -25, -30], [25, 25, 30])
+        photo = Photo(photo.camera, w, p, k, X0, Y0, Z0, unit="deg", name=photo.name)
     # nine GCPs spread over the photo: a 3 x 3 pattern of image points, jittered, found on the terrain,
     # with surveyed coordinates rounded to 1 cm (X, Y) and 1 mm (Z, on the DEM)
     pattern = np.array([[x, y] for y in (70.0, 0.0, -70.0) for x in (-70.0, 0.0, 70.0)])
@@ -118,9 +130,10 @@ def resection_exercise_data() -> ResectionExercise:
 
     Nine ground control points on the course terrain, seen in photo "2" (camera "small", 400 x 400 px
     of 0.5 mm): their ground coordinates (m) and their measured pixel positions with a standard
-    deviation of 0.1 px. The true orientation of the photo is that of ``data/scene.json``; the
-    exercise asks for the least-squares estimate from these data, which differs from it by the
-    measuring noise. Deterministic (fixed seed); a fresh copy on every call.
+    deviation of 0.1 px. The true orientation of the photo is that of ``data/scene.json`` (a student's
+    own is turned and moved a little, and their GCPs and noise are drawn for their id); the exercise
+    asks for the least-squares estimate from these data, which differs from it by the measuring noise.
+    Deterministic (seeded); a fresh copy on every call.
 
     Returns
     -------

@@ -24,7 +24,7 @@ import json
 
 import numpy as np
 
-from photolib import Project, collinearity, collinearity_intersection
+from photolib import Photo, Project, collinearity, collinearity_intersection
 from photolib.io import parse_project
 
 from ..datasets import data_path
@@ -163,4 +163,40 @@ def ortho_cell_exercise(student: str | None = OWN) -> dict:
     spec["x_origin"] = round(spec["x_origin"] + rng.uniform(-half, half), 2)
     spec["y_origin"] = round(spec["y_origin"] + rng.uniform(-half, half), 2)
     spec["cell"] = (int(rng.integers(60, 340)), int(rng.integers(60, 360)))
+    return spec
+
+
+def scene_exercise_photo(photo_id: str = "2", student: str | None = OWN) -> Photo:
+    """A photo of ``data/scene.json`` as an exercise of notebook 06 uses it: for a student turned by up to
+    1.5 deg and moved by up to 25 m (60 m in height: the GSD differs) (their own), without an id the scene's own."""
+    from ..scene import scene_photo
+
+    photo = scene_photo(photo_id)[0]
+    seed = variant_seed(_who(student), f"scene-photo-{photo_id}")
+    if seed is None:
+        return photo
+    rng = np.random.default_rng(seed)
+    w, p, k = (round(float(v), 2) for v in np.array(photo.angles_deg) + rng.uniform(-1.5, 1.5, 3))
+    X0, Y0, Z0 = (round(float(v), 1) for v in np.array(photo.centre) + rng.uniform([-25, -25, -60], [25, 25, 60]))
+    return Photo(photo.camera, w, p, k, X0, Y0, Z0, unit="deg", name=photo.name)
+
+
+#: The lecture's exercise of notebook 06, section 8 (a student's pixel is their own).
+IMAGE_RECTIFICATION_LECTURE = {
+    "photo": "2",
+    "project": "scene.json",
+    "pixel": (103, 320),
+    "x_origin": -120.75,
+    "y_origin": 120.25,
+    "pixel_size": 0.5,
+}
+
+
+def image_rectification_exercise(student: str | None = OWN) -> dict:
+    """The vertical photo's pixel of notebook 06's second exercise for ``student`` (the lecture's for None)."""
+    spec = dict(IMAGE_RECTIFICATION_LECTURE)
+    seed = variant_seed(_who(student), "image-rectification")
+    if seed is not None:
+        rng = np.random.default_rng(seed)
+        spec["pixel"] = (int(rng.integers(60, 340)), int(rng.integers(60, 340)))
     return spec
