@@ -33,6 +33,7 @@ from photolib.workbook.exercises import (
     check_exercise_monoplot,
     check_exercise_multiphoto,
     check_exercise_ortho_cell,
+    check_exercise_real_photos,
     check_exercise_rectify_corners,
     check_exercise_resection,
     check_monoplot_steps,
@@ -70,6 +71,7 @@ EXERCISES = {
         "image_rectification_solution": ("answers_resampling", check_exercise_image_rectification),
     },
     "07_orthophoto.ipynb": {"ortho_cell_solution": ("answers", check_exercise_ortho_cell)},
+    "09_real_photos.ipynb": {"real_photos_solution": ("answers", check_exercise_real_photos)},
     "08_rectification_from_gcps.ipynb": {"resection_solution": ("answers_resection_steps", check_resection_steps)},
 }
 
@@ -116,6 +118,15 @@ def _namespace(name):
             project=project, photo2=scene_exercise_photo("2"), sensor2=project.sensor("2"),
             dem=scene_photo("2")[2], inverse_collinearity=inverse_collinearity, nominal_gsd=nominal_gsd,
             ex=image_rectification_exercise(), image2=_rendered_image("scene.json", "2"),
+        )  # fmt: skip
+    elif name.startswith("09"):
+        from photolib import load_project, read_dem
+        from photolib.workbook.datasets import data_path
+        from photolib.workbook.exercises import real_photos_exercise
+
+        ns.update(
+            spec=real_photos_exercise(), project=load_project(data_path("ngi.json")),
+            dem=read_dem(data_path("ngi/dem.tif")),
         )  # fmt: skip
     elif name.startswith("08"):
         from photolib.workbook.exercises import resection_exercise_data

@@ -71,6 +71,7 @@ from .variants import (
     lecture5_exercise,
     lecture5_table,
     ortho_cell_exercise,
+    real_photos_exercise,
     rotation_exercise,
     scene_exercise_photo,
 )
@@ -142,6 +143,7 @@ __all__ = [
     "rotation_exercise",
     "scene_exercise_photo",
     "image_rectification_exercise",
+    "real_photos_exercise",
     # student copies (photolib.workbook.student_copies)
     "NOTEBOOK_DIR",
     "student_copy",

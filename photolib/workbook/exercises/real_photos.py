@@ -34,17 +34,13 @@ from .feedback import (
     unknown_keys,
     wrong_feedback,
 )
+from .variants import REAL_PHOTOS_LECTURE, real_photos_exercise
 
 __all__ = ["REAL_PHOTOS_EXERCISE", "check_exercise_real_photos"]
 
 #: Exercise of notebook 09: tie point t000256 of data/ngi_ties.json, a sharp detail on the valley floor
 #: south of the middle of the 0182-0184 overlap, at its pixel positions (row, col; pixel centres at whole numbers).
-REAL_PHOTOS_EXERCISE = {
-    "project": "ngi.json",
-    "dem": "ngi/dem.tif",
-    "feature": "A",
-    "pixel": {"0182": (639.495, 519.279), "0184": (627.996, 100.518)},
-}
+REAL_PHOTOS_EXERCISE = REAL_PHOTOS_LECTURE
 
 _KEYS = ("xy", "X", "Y", "Z", "dZ")
 _CONVENTION = "x = (col + 1/2 - W/2) p, y = (H/2 - (row + 1/2)) p"
@@ -86,7 +82,7 @@ def _pixel_mistakes(row: float, col: float, W: int, H: int, p: float) -> list[tu
 def _xy_variants(project: Project, ref: np.ndarray) -> list[tuple[str, np.ndarray]]:
     """The (2, 2) answers of the pixel-conversion mistakes, both photos made the same way, and the photos' order."""
     per_photo = []
-    for pid, (row, col) in REAL_PHOTOS_EXERCISE["pixel"].items():
+    for pid, (row, col) in real_photos_exercise()["pixel"].items():
         s = project.sensor(pid)
         per_photo.append(_pixel_mistakes(row, col, s.width_px, s.height_px, s.pixel_size))
     out = [(a[0], np.array([a[1], b[1]])) for a, b in zip(*per_photo)]
@@ -221,14 +217,15 @@ def check_exercise_real_photos(
     >>> check_exercise_real_photos({"xy": [1.0, 2.0, 3.0]})["xy"].status
     'invalid'
     """
-    title = "intersect feature A of photos 0182 and 0184"
+    spec = real_photos_exercise()  # the student's own feature (the lecture's A without an id)
+    title = f"intersect feature {spec['feature']} of photos 0182 and 0184"
     given = answer_dict(answers)
     if given is None:
         return ItemizedReport(title, same_status(_KEYS, "invalid", "answers must be a dict"))
-    project = load_project(data_path(REAL_PHOTOS_EXERCISE["project"]))
-    dem = read_dem(data_path(REAL_PHOTOS_EXERCISE["dem"]))
-    xy = np.array([project.sensor(p).pixel_to_photo(*rc) for p, rc in REAL_PHOTOS_EXERCISE["pixel"].items()])
-    X, Y, Z = collinearity_intersection([project.photo(p) for p in REAL_PHOTOS_EXERCISE["pixel"]], xy[None]).ground[0]
+    project = load_project(data_path(spec["project"]))
+    dem = read_dem(data_path(spec["dem"]))
+    xy = np.array([project.sensor(p).pixel_to_photo(*rc) for p, rc in spec["pixel"].items()])
+    X, Y, Z = collinearity_intersection([project.photo(p) for p in spec["pixel"]], xy[None]).ground[0]
     ref = {"X": float(X), "Y": float(Y), "Z": float(Z), "dZ": float(Z - dem.height(X, Y))}
     variants = _xy_variants(project, xy)
     a, xy_fb = _grade_xy(given.get("xy"), xy, variants, tolerance_image)

@@ -200,3 +200,33 @@ def image_rectification_exercise(student: str | None = OWN) -> dict:
         rng = np.random.default_rng(seed)
         spec["pixel"] = (int(rng.integers(60, 340)), int(rng.integers(60, 340)))
     return spec
+
+
+#: The lecture's exercise of notebook 09: feature A of photos 0182 and 0184 (a student's feature is a tie of their own).
+REAL_PHOTOS_LECTURE = {
+    "project": "ngi.json",
+    "dem": "ngi/dem.tif",
+    "feature": "A",
+    "pixel": {"0182": (639.495, 519.279), "0184": (627.996, 100.518)},
+}
+
+
+def real_photos_exercise(student: str | None = OWN) -> dict:
+    """The feature of notebook 09's exercise for ``student``: one of the tie points that photos 0182 and 0184
+    share (``data/ngi_ties.json``), drawn for the student and measured again in 0184; without an id, the
+    lecture's feature A."""
+    spec = copy.deepcopy(REAL_PHOTOS_LECTURE)
+    seed = variant_seed(_who(student), "real-photos")
+    if seed is None:
+        return spec
+    tracks = json.loads(data_path("ngi_ties.json").read_text(encoding="utf-8"))["tracks"]
+    shared = sorted(k for k, v in tracks.items() if "0182" in v and "0184" in v)
+    rng = np.random.default_rng(seed)
+    tie = shared[int(rng.integers(len(shared)))]
+    # the student's own measurement of it in 0184: 0.5-1.5 px from the matcher's, so that the lesson's
+    # intersection of the tie points (notebook 09, section 4) is not this answer
+    angle, step = rng.uniform(0, 2 * np.pi), rng.uniform(0.5, 1.5)
+    row, col = np.array(tracks[tie]["0184"]) + step * np.array([np.sin(angle), np.cos(angle)])
+    spec["feature"] = tie
+    spec["pixel"] = {"0182": tuple(float(v) for v in tracks[tie]["0182"]), "0184": (round(row, 3), round(col, 3))}
+    return spec
