@@ -102,7 +102,8 @@ __all__ = [
     "MultiphotoExercise",
     "multiphoto_exercise_data",
     "check_exercise_multiphoto",
-    # feedback modes ("self-study" says how far off; "graded" only right / wrong / which step)
+    # feedback modes ("self-study" says how far off; "course" (alias "graded") only right / wrong / the hint;
+    # "exam" only "recorded"; fixed by the instructor's PHOTOLIB_FEEDBACK)
     "feedback_mode",
     "set_feedback_mode",
     # monoplotting (notebook 05)
