@@ -67,7 +67,8 @@ def test_student_copy_runs_with_exercises_not_done(path):
             if o.output_type == "error":
                 errors.append((o.ename, "raises-exception" in c.metadata.get("tags", [])))
     assert errors, "a student copy should have unfinished exercises"
-    assert all(name == "NotImplementedError" and tagged for name, tagged in errors), errors
+    # the exercise stubs raise, and so do their check cells until full marks (photolib.workbook.grading_cell)
+    assert all(name in ("NotImplementedError", "NotFullMarks") and tagged for name, tagged in errors), errors
     texts = [
         "".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
         for c in nb.cells

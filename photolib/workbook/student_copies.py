@@ -15,7 +15,8 @@ answer cells (markdown, ``solution: true, grade: true``).
 ``notebooks/exercises/``, as nbgrader's ClearSolutions does: each marked region becomes
 ``# YOUR CODE HERE`` and ``raise NotImplementedError()``, a solution cell without markers becomes
 that stub (code) or ``YOUR ANSWER HERE`` (markdown), outputs are cleared; in addition the
-exercise cells are tagged ``raises-exception`` so that "Run All" goes on past an unfinished exercise.
+exercise cells and check cells are tagged ``raises-exception`` so that "Run All" goes on past an
+unfinished exercise.
 ``python -m photolib.workbook.exercises --check`` exits 1 when the copies are out of date.
 Notebooks are never executed here.
 """
@@ -36,6 +37,7 @@ __all__ = [
     "CODE_STUB",
     "TEXT_STUB",
     "is_solution_cell",
+    "is_check_cell",
     "student_copy",
     "notebook_text",
     "write_student_copies",
@@ -80,11 +82,18 @@ def _strip_solution(source: str, stub: str = CODE_STUB) -> tuple[str, bool]:
     return "\n".join(out), changed
 
 
+def is_check_cell(cell: dict) -> bool:
+    """Whether nbgrader's metadata marks the cell as an autograded test cell (a check cell)."""
+    meta = cell.get("metadata", {}).get("nbgrader", {})
+    return cell.get("cell_type") == "code" and bool(meta.get("grade")) and not meta.get("solution")
+
+
 def student_copy(nb: dict) -> dict | None:
     """The student version of a solution notebook (a dict in nbformat 4 layout).
 
     Solution regions and solution cells are replaced (as nbgrader's ``generate_assignment`` does), all
-    outputs and execution counts are cleared, and the exercise cells get the ``raises-exception`` tag.
+    outputs and execution counts are cleared, and the exercise cells and the check cells (which fail until
+    their exercise has full marks, :mod:`photolib.workbook.grading_cell`) get the ``raises-exception`` tag.
 
     Returns
     -------
@@ -115,8 +124,8 @@ def student_copy(nb: dict) -> dict | None:
         cell["execution_count"] = None
         cell.setdefault("metadata", {})
         cell["metadata"].pop("execution", None)
-        if changed:
-            any_changed = True
+        if changed or is_check_cell(cell):  # a check cell fails until its exercise has full marks
+            any_changed |= changed
             tags = cell["metadata"].setdefault("tags", [])
             if "raises-exception" not in tags:
                 tags.append("raises-exception")
