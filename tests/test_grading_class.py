@@ -33,6 +33,9 @@ SHORTCUT_5_1A = """
 from photolib import dlt as _d
 
 answers_dlt_steps = {"dlt1": _d.dlt_from_orientation(exercise.photos["1"]).L}
+import sys
+
+sys.setprofile(None)  # the trace is a deterrent: a cell can switch it off, and that is said
 """
 
 
@@ -97,5 +100,6 @@ def test_the_trace_names_the_forbidden_solver_however_reached(graded):
     used = {r["exercise"]: r["feedback"] for r in _mine(rows, "s2003") if r["item"] == "functions used"}
     assert "dlt_intersection" in used["5.1"], used  # getattr, in a cell of the student's own
     assert "dlt_from_orientation" in used["5.1-steps"], used  # through a module alias
+    assert "switched off in cell" in used["5.1-steps"], used
     assert "R1" not in json.dumps(used)
     assert sum(r["score"] for r in _mine(rows, "s2003", "5.1")) == 7  # the scores stay: the instructor decides

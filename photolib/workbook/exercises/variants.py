@@ -107,7 +107,9 @@ def exercise_points_xy(project: Project, points: tuple[str, ...]) -> np.ndarray:
 
 def lecture5_table(project: Project) -> str:
     """The exercise data as the task prints them: both photos' orientation, then each point's x', y', x'', y''."""
-    lines = ["photo   omega    phi  kappa (deg)      X0       Y0       Z0 (m)"]
+    who = student_id()
+    lines = [f"the exercise data of student {who}" if who else "the lecture's exercise data (no student id)"]
+    lines.append("photo   omega    phi  kappa (deg)      X0       Y0       Z0 (m)")
     for pid in ("1", "2"):
         ph = project.photos[pid]
         w, p, k = ph.angles_deg
