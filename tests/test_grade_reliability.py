@@ -197,7 +197,7 @@ def submissions(tmp_path, monkeypatch):
     def no_kernel(*args, **kwargs):
         raise AssertionError("a notebook ran before the usage checks")
 
-    monkeypatch.setattr(grading, "collect_answers", no_kernel)
+    monkeypatch.setattr(grading, "run_submission", no_kernel)
     return sub
 
 
@@ -341,7 +341,7 @@ def test_corrupted_notebooks_are_refused_with_a_reason_before_any_kernel(data):
             nb = read_notebook(path)
         except NotebookReadError as e:
             assert str(e).startswith("not a notebook ("), e
-            with mock.patch.object(grading, "collect_answers", side_effect=AssertionError("a kernel for it")):
+            with mock.patch.object(grading, "run_submission", side_effect=AssertionError("a kernel for it")):
                 g = grade_notebook("eve", path, timeout=5)
             assert not g.ran and not g.graded and len(g.rows) == ROWS_DLT
             assert {r["score"] for r in g.rows} == {0}
