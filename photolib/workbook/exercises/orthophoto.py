@@ -17,22 +17,24 @@ from photolib.plausibility import collect_notes
 
 from ..datasets import data_path
 from ..scene import scene_photo
-from .feedback import ItemizedReport, PointFeedback, answer_dict, grade_number, same_status, wrong_feedback
+from .feedback import (
+    ItemizedReport,
+    PointFeedback,
+    answer_dict,
+    fixed_tolerance,
+    grade_number,
+    same_status,
+    wrong_feedback,
+)
 from .mistakes import RADIANS_HINT, as_radians_mistake, transposed_mistake
+from .variants import ORTHO_CELL_LECTURE, ortho_cell_exercise
 
 __all__ = ["ORTHO_CELL_EXERCISE", "check_exercise_ortho_cell"]
 
-#: Exercise of notebook 07: one cell of the 5 m orthophoto grid of photo 2 (cell centre of [0, 0] at
-#: (x_origin, y_origin), rows to the south), followed through the differential rectification.
-ORTHO_CELL_EXERCISE = {
-    "photo": "2",
-    "project": "scene.json",
-    "x_origin": 787.5,
-    "y_origin": 2032.5,
-    "cell_size": 5.0,
-    "shape": (403, 420),
-    "cell": (250, 150),
-}
+#: The lecture's exercise of notebook 07: one cell of the 5 m orthophoto grid of photo 2 (cell centre of
+#: [0, 0] at (x_origin, y_origin), rows to the south); each student's grid and cell are their own
+#: (:func:`~photolib.workbook.exercises.variants.ortho_cell_exercise`).
+ORTHO_CELL_EXERCISE = ORTHO_CELL_LECTURE
 
 _ORTHO_KEYS = ("X", "Y", "Z", "x", "y", "row", "col")
 _UNIT = {"X": "m", "Y": "m", "Z": "m", "x": "mm", "y": "mm", "row": "px", "col": "px"}
@@ -62,6 +64,10 @@ _ORTHO_HINTS = {
     "units": "a unit is off by a factor of 1000: image coordinates and f in mm, ground coordinates in m",
     "half pixel": "that is half a pixel off: pixel centres are at whole numbers, col = (x / p) + W/2 - 1/2, "
     "row = H/2 - (y / p) - 1/2 (photolib.sensor)",
+    "half pixel sign": "the half pixel has the wrong sign: pixel centres are at whole numbers, so "
+    "col = x / p + W/2 - 1/2 and row = H/2 - y / p - 1/2 (minus a half, not plus)",
+    "whole pixel": "that is a whole pixel: the cell's position in the photo is fractional (the orthophoto "
+    "resamples there), give it to 2 decimals",
     "y down": "rows run downwards while y runs upwards: row = H/2 - y/p - 1/2",
     "mm": "that is still in mm: divide by the pixel size (mm per pixel)",
     "swapped rc": "row and column are swapped: the column follows x, the row follows -y",
@@ -216,6 +222,8 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
     variants = [
         ("half pixel", (prow + 0.5, pcol + 0.5)),
         ("half pixel", (prow - 0.5, pcol - 0.5)),
+        ("half pixel sign", (prow + 1.0, pcol + 1.0)),
+        ("half pixel sign", (prow - 1.0, pcol - 1.0)),
         ("y down", (H / 2 + y / p - 0.5, pcol)),
         ("mm", (prow * p, pcol * p)),
         ("mm", (-y, x)),
@@ -230,9 +238,12 @@ def _grade_pixel(g: _CellGrader, sensor: Sensor) -> None:
             hint = g.first_hint(k, i, variants)
         if hint is None and g.close(k, (prow, pcol)[1 - i]):
             hint = _ORTHO_HINTS["swapped rc"]
+        if hint is None and np.isclose(g.own(k), round(g.own(k)), atol=1e-9):
+            hint = _ORTHO_HINTS["whole pixel"]
         g.fail(k, hint, "row, col from x, y by the sensor (Sensor.photo_to_pixel)")
 
 
+@fixed_tolerance
 def check_exercise_ortho_cell(
     answers: dict | None,
     *,
@@ -242,9 +253,9 @@ def check_exercise_ortho_cell(
 ) -> ItemizedReport:
     """Self-check of notebook 07's exercise: one orthophoto cell followed to the photo.
 
-    The task (:data:`ORTHO_CELL_EXERCISE`): on the 5 m orthophoto grid of photo "2" of
-    ``data/scene.json`` (centre of cell [0, 0] at (787.5, 2032.5) m, 403 x 420 cells), take the cell
-    (row 250, col 150) and give its centre X, Y (m), its terrain height Z from the scene's DEM
+    The task (the student's :func:`~photolib.workbook.exercises.variants.ortho_cell_exercise`, without an
+    id :data:`ORTHO_CELL_EXERCISE`): on the 5 m orthophoto grid of photo "2" of ``data/scene.json``
+    (centre of cell [0, 0] at (787.5, 2032.5) m, 403 x 420 cells), take the cell (row 250, col 150) and give its centre X, Y (m), its terrain height Z from the scene's DEM
     (bilinear, m), its photo coordinates x, y by the collinearity equations (mm) and its pixel
     position row, col in the photo (px, pixel centres at whole numbers, :mod:`photolib.sensor`).
 
@@ -281,7 +292,7 @@ def check_exercise_ortho_cell(
       row: not attempted
       col: not attempted
     """
-    spec = ORTHO_CELL_EXERCISE
+    spec = ortho_cell_exercise()
     r, c = spec["cell"]
     title = f"exercise: orthophoto cell ({r}, {c}) of photo {spec['photo']}"
     labels = {k: k for k in _ORTHO_KEYS}
@@ -292,7 +303,7 @@ def check_exercise_ortho_cell(
     ph, sensor, dem = scene_photo(spec["photo"], project=load_project(data_path(spec["project"])))
     grid = Georeference(spec["x_origin"], spec["y_origin"], spec["cell_size"], spec["shape"])
     X, Y = grid.xy_of(r, c)
-    Z = float(dem.height(X, Y))
+    Z = float(np.asarray(dem.height(X, Y)))
     x, y = collinearity(ph, [X, Y, Z])
     prow, pcol = sensor.photo_to_pixel(x, y)
     ref = {"X": X, "Y": Y, "Z": Z, "x": x, "y": y, "row": prow, "col": pcol}

@@ -30,6 +30,7 @@ from .feedback import (
     PointFeedback,
     answer_dict,
     count_feedback,
+    fixed_tolerance,
     grade_number,
     item_feedback,
     missing,
@@ -151,8 +152,8 @@ def _exercise() -> tuple[Camera, list[str], np.ndarray, np.ndarray, dict]:
     """Camera, GCP ids, ground (n, 3), xy (n, 2) mm by id, and the format fields of the hints."""
     ex = resection_exercise_data()
     ids = list(ex.control)
-    rc = np.array([ex.measurements[i] for i in ids])
-    xy = np.column_stack(ex.sensor.pixel_to_photo(rc[:, 0], rc[:, 1]))
+    pixels = np.array([ex.measurements[i] for i in ids])
+    xy = np.column_stack(ex.sensor.pixel_to_photo(pixels[:, 0], pixels[:, 1]))
     fields = dict(p=ex.sensor.pixel_size, x0=ex.camera.x0, y0=ex.camera.y0, n=len(ids))
     return ex.camera, ids, np.array([ex.control[i] for i in ids]), xy, fields
 
@@ -349,6 +350,7 @@ def _tolerance_texts(tol: Mapping) -> dict[str, str]:
     }
 
 
+@fixed_tolerance
 def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] | None = None) -> ItemizedReport:
     """Self-check of the steps of notebook 08's space resection exercise (photo "2", the similarity start).
 
@@ -397,4 +399,10 @@ def check_resection_steps(answers: dict | None, tolerance: Mapping[str, object] 
         ctx["status"][key] = entry.status
         items.append(entry)
     items.append(_iterations_item(answers.get("iterations"), r.iterations))
-    return ItemizedReport(title, items, _LABELS, unknown=unknown_keys(answers, keys))
+    return ItemizedReport(
+        title,
+        items,
+        _LABELS,
+        unknown=unknown_keys(answers, keys),
+        guessable={"iterations": ("initial", "corrections1")},
+    )
