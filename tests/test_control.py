@@ -370,7 +370,9 @@ def test_precision_of_the_angles_at_and_near_the_pole():
         (lambda cam, xy, g: (Camera(cam.x0, cam.y0, cam.f / 1000), xy, g), BehindCameraError, "f given in metres"),
     ],
 )
+@pytest.mark.filterwarnings("ignore:.*focal length f = .* is below 1 mm:photolib.errors.PlausibilityWarning")
 def test_auto_mode_says_what_the_dlt_start_sees(change, error, message):
+    # the f-in-metres case: the camera itself warns (f < 1 mm); this test is about the resection's own diagnosis
     truth, xy, ground = synthetic(ATTITUDES["vertical"], seed=11)
     with pytest.raises(error, match=message) as e:
         space_resection(*change(CAM, xy, ground))

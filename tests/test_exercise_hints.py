@@ -11,6 +11,12 @@ from photolib import Camera, DltParameters, Photo, collinearity_intersection, dl
 from photolib.workbook.datasets import load_lecture5
 from photolib.workbook.exercises import EXERCISE_POINTS, check_exercise_5_1, check_exercise_5_2, set_feedback_mode
 
+#: Some cases give f in metres on purpose (the mistake a hint diagnoses); the camera's own warning is expected there.
+pytestmark = pytest.mark.filterwarnings(
+    "ignore:.*focal length f = .* is below 1 mm:photolib.errors.PlausibilityWarning"
+)
+
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

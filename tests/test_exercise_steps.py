@@ -16,6 +16,12 @@ from photolib.workbook.datasets import load_lecture5
 from photolib.workbook.exercises import check_collinearity_steps, check_dlt_steps, set_feedback_mode
 from photolib.workbook.exercises.mistakes import transposed_mistake
 
+#: Some cases give f in metres on purpose (the mistake a hint diagnoses); the camera's own warning is expected there.
+pytestmark = pytest.mark.filterwarnings(
+    "ignore:.*focal length f = .* is below 1 mm:photolib.errors.PlausibilityWarning"
+)
+
+
 P = load_lecture5()
 PHOTOS = [P.photos["1"], P.photos["2"]]
 XY = np.array([[P.points["1"]["1"], P.points["1"]["2"]]])  # (1 point, 2 photos, 2)
