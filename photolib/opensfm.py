@@ -277,14 +277,14 @@ def read_tracks(path: Path, rec: Reconstruction, cameras: dict[str, ImportedCame
     >>> import json, math, tempfile
     >>> folder = Path(tempfile.mkdtemp())
     >>> shot = {"rotation": [math.pi, 0, 0], "translation": [0, 0, 50], "camera": "c"}
-    >>> rec = [{"cameras": {"c": {"projection_type": "perspective", "width": 100, "height": 80, "focal": 1.0}},
+    >>> rec = [{"cameras": {"c": {"projection_type": "perspective", "width": 1000, "height": 800, "focal": 1.0}},
     ...         "shots": {"a": shot, "b": shot}, "points": {"7": {}}}]
     >>> _ = (folder / "reconstruction.json").write_text(json.dumps(rec))
     >>> row = "{}\t7\t0\t{}\t0.0\t0.01\t1\t1\t1\t-1\t-1"
     >>> _ = (folder / "tracks.csv").write_text("\n".join(["OPENSFM_TRACKS_VERSION_v2", row.format("a", 0.0), row.format("b", 0.1)]))
     >>> cams = {"c": import_opensfm(folder / "reconstruction.json").cameras["c"]}
     >>> read_tracks(folder / "tracks.csv", read_reconstruction(folder / "reconstruction.json"), cams)
-    {'7': {'a': (49.5, 39.5), 'b': (59.5, 39.5)}}
+    {'7': {'a': (499.5, 399.5), 'b': (599.5, 399.5)}}
     """
     lines = path.read_text(encoding="utf-8-sig").splitlines()
     fields_per_version = {

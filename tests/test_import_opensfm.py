@@ -114,7 +114,7 @@ def test_ignoring_the_convergence_would_turn_every_photo_by_it(odm, topocentric_
 
 def test_the_rotation_at_the_origin_is_pyprojs_meridian_convergence(tmp_path):
     shot = {"rotation": [0.0, 0.0, 0.0], "translation": [0.0, 0.0, 0.0], "camera": "c"}
-    camera = {"projection_type": "perspective", "width": 100, "height": 100, "focal": 1.0}
+    camera = {"projection_type": "perspective", "width": 1000, "height": 1000, "focal": 1.0}
     path = tmp_path / "reconstruction.json"
     path.write_text(json.dumps([{"cameras": {"c": camera}, "shots": {"s": shot}, "reference_lla": REF}]))
     photo = import_opensfm(path).photos["s"]
