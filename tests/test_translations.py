@@ -147,6 +147,11 @@ def test_persian_notebooks_have_the_english_code_and_outputs():
         en = nbformat.read(ROOT / "notebooks" / path.name, as_version=4)
         assert fa.cells[0].source == translate.FIRST_CELL
         assert len(fa.cells) == len(en.cells) + 1
+        codes = [c.execution_count for c in fa.cells if c.cell_type == "code"]
+        assert codes == list(range(1, len(codes) + 1)), f"{path.name}: not numbered as a run top to bottom"
+        en.cells.insert(0, fa.cells[0])  # the English outputs, numbered as a run with the added first cell
+        translate.renumber_after_first_cell(en)
+        en.cells.pop(0)
         for mine, theirs in zip(fa.cells[1:], en.cells):
             assert mine.cell_type == theirs.cell_type
             if theirs.cell_type == "code":

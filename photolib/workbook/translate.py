@@ -35,6 +35,7 @@ __all__ = [
     "LOCALE_DIR",
     "PERSIAN_NOTEBOOK_DIR",
     "FIRST_CELL",
+    "renumber_after_first_cell",
     "catalogue_pages",
     "read_messages",
     "glossary_terms",
@@ -291,7 +292,22 @@ def translate_notebook(notebook, messages: dict[str, str]):
     first.id = "set-language-fa"
     first.metadata = {"tags": ["set-language"]}
     nb.cells.insert(0, first)
+    renumber_after_first_cell(nb)
     return nb
+
+
+def renumber_after_first_cell(nb) -> None:
+    """Execution counts as a run top to bottom in a fresh kernel gives them with the added first cell: it is 1,
+    every code cell after it (and its ``execute_result``) one more than in the English notebook."""
+    count = 0
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        count += 1
+        cell.execution_count = count
+        for output in cell.get("outputs", []):
+            if output.get("output_type") == "execute_result":
+                output["execution_count"] = count
 
 
 def _lesson_notebooks() -> list[tuple[str, Path]]:
